@@ -12,9 +12,9 @@ import time
 
 import numpy as np
 
-from vtdaf.params import load_config
-from vtdaf.scenario import irregularity
-from vtdaf.simulate import build_model, quasi_static_reference, run_dynamic
+from vtdaf.model.params import load_config
+from vtdaf.model.scenario import irregularity
+from vtdaf.model.simulate import build_model, quasi_static_reference, run_dynamic
 
 
 def main():

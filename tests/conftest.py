@@ -9,9 +9,9 @@ rail's deflected shape, slab and base modal coordinates.
 import numpy as np
 import pytest
 
-from vtdaf import dynamics as dyn
-from vtdaf import params
-from vtdaf import simulate as sim
+from vtdaf.model import kernels as dyn
+from vtdaf.model import params
+from vtdaf.model import simulate as sim
 
 
 def _engine_cfg(n_slabs=9, start_offset_m=22.0, run_length_m=24.0, **sections):

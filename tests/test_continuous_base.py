@@ -1,4 +1,4 @@
-"""One continuous concrete base (track.base_continuity = continuous) carried by sine modes (vtdaf.track.SineModes).
+"""One continuous concrete base (track.base_continuity = continuous) carried by sine modes (vtdaf.model.track.SineModes).
 
 Per rail (defaults): base m_b = 2500 x 3.1 x 0.3 / 2 = 1162.5 kg/m, EI_b = 1.1334e8 N m^2, subgrade
 k_s = 1.7e8 N/m^2, so l_c = (4 EI_b / k_s)^(1/4) = 1.2779 m; SCC k_f = 1.25e9 N/m^2.  The reference is the
@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from vtdaf import dynamics as dyn
-from vtdaf import params
-from vtdaf import simulate as sim
-from vtdaf import system as sy
-from vtdaf import track as trk
+from vtdaf.model import kernels as dyn
+from vtdaf.model import params
+from vtdaf.model import simulate as sim
+from vtdaf.model import system as sy
+from vtdaf.model import track as trk
 
 W = 69.45e3  # static wheel load per rail [N] (Table 1: 138.9 kN per axle)
 
@@ -151,7 +151,7 @@ def test_sine_base_matches_fe_base_dynamics(sine_and_fe):
     """400 km/h over an irregular rail (lambda = 0.99, seed 3), the car with Hertz contact, dt = 1e-4 s:
     peak subgrade stress (front and rear bogie), peak base displacement and acceleration at the 10 DAF
     fasteners.  Measured: stresses and displacements 1.6e-4, accelerations 4e-4."""
-    from vtdaf.scenario import irregularity
+    from vtdaf.model.scenario import irregularity
 
     sine, fe = sine_and_fe
     _, eta = irregularity(sine.cfg, sine.track.length_m, 0.99, 3)
@@ -177,7 +177,7 @@ def test_active_window_on_one_base_paper_track():
     along the one base)."""
     import dataclasses
 
-    from vtdaf.scenario import irregularity
+    from vtdaf.model.scenario import irregularity
 
     cfg = params.load_config(overrides={"track": {"base_continuity": "continuous"},
                                         "solver": {"run_length_m": 36.0, "start_offset_m": 140.0}})

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from vtdaf import critical_speed as cs
-from vtdaf.params import from_dict
+from vtdaf.model import critical_speed as cs
+from vtdaf.model.params import from_dict
 
 
 def _min_phase_velocity(k, ei, m):

@@ -1,8 +1,8 @@
-"""The frequency diagnosis (vtdaf.diagnosis): its coupled frequency solve against a dense solve of the whole
+"""The frequency diagnosis (vtdaf.model.diagnosis): its coupled frequency solve against a dense solve of the whole
 assembled system, static and one-DOF limits, the moving-roughness transfer against time runs of the
 production kernel over single-wavelength profiles, and the spectra and characteristic frequencies.
 
-Default parameters (vtdaf.params).  The solver checks use a 12-slab track (68.04 m, 108 fasteners, 4 bases);
+Default parameters (vtdaf.model.params).  The solver checks use a 12-slab track (68.04 m, 108 fasteners, 4 bases);
 the time-run checks the paper's 306 m track with a 120 m run, so that the car runs over 6 bases.
 """
 
@@ -10,11 +10,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import diagnosis as dg
-from vtdaf import io, params
-from vtdaf.simulate import build_model, run_dynamic
-from vtdaf.system import rail_load_vector, static_solve, subgrade_stress_readout
-from vtdaf.vehicle import hertz_stiffness, suspension_matrices, uncoupled_frequencies_hz
+from vtdaf.model import diagnosis as dg
+from vtdaf import io
+from vtdaf.model import params
+from vtdaf.model.simulate import build_model, run_dynamic
+from vtdaf.model.system import rail_load_vector, static_solve, subgrade_stress_readout
+from vtdaf.model.vehicle import hertz_stiffness, suspension_matrices, uncoupled_frequencies_hz
 
 
 def _small_model(**solver):
@@ -256,7 +257,7 @@ def test_characteristic_frequencies(small):
 def test_diagnosis_tables_write_with_units(small, tmp_path):
     eta = np.zeros(int(small.track.length_m / small.cfg.irregularity.dx_m) + 2)
     run = run_dynamic(small, 300.0, eta, small.cfg.irregularity.dx_m)
-    from vtdaf.scenario import history_table
+    from vtdaf.model.scenario import history_table
 
     hist, _ = history_table(run, 300.0, 0.632, 0)
     transfer, spectra, freqs, info = dg.diagnosis_tables(small, [hist], speeds_kmh=[200.0, 300.0],

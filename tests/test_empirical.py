@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vtdaf import empirical as emp
+from vtdaf.inspection import empirical as emp
 
 
 def test_eisenmann_values():

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from vtdaf import dynamics as dyn
-from vtdaf import irregularity as irr
-from vtdaf import simulate as sim
-from vtdaf import system as sy
+from vtdaf.model import kernels as dyn
+from vtdaf.model import irregularity as irr
+from vtdaf.model import simulate as sim
+from vtdaf.model import system as sy
 
 P = 70.0e3  # the moving load [N]
 

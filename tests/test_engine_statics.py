@@ -1,6 +1,6 @@
 """Static and modal checks of the vehicle-track engine against results known independently of the code.
 
-Default parameters (paper Tables 1-2 as read by vtdaf.params) unless a test says otherwise:
+Default parameters (paper Tables 1-2 as read by vtdaf.model.params) unless a test says otherwise:
 rail EI_r = 2.059e11 x 3.217e-5 = 6.624e6 N m^2, m_r = 60.64 kg/m, fasteners K_p = 3.75e7 N/m every
 0.63 m; per rail (one rail takes half the slab and base): slab EI = 3.6e10 x 2.5 x 0.3^3/12 / 2
 = 1.0125e8 N m^2, base EI = 3.25e10 x 3.1 x 0.3^3/12 / 2 = 1.1334e8 N m^2; SCC and subgrade per rail as
@@ -14,10 +14,10 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from vtdaf import dynamics as dyn
-from vtdaf import simulate as sim
-from vtdaf import system as sy
-from vtdaf import track as trk
+from vtdaf.model import kernels as dyn
+from vtdaf.model import simulate as sim
+from vtdaf.model import system as sy
+from vtdaf.model import track as trk
 
 G = 9.81
 

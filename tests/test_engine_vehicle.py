@@ -13,9 +13,9 @@ import pytest
 import scipy.linalg as sl
 from scipy.optimize import least_squares
 
-from vtdaf import dynamics as dyn
-from vtdaf import simulate as sim
-from vtdaf import vehicle as vh
+from vtdaf.model import kernels as dyn
+from vtdaf.model import simulate as sim
+from vtdaf.model import vehicle as vh
 
 UNDAMPED = {"vehicle": {"primary_damping_N_s_m": 0.0, "secondary_damping_N_s_m": 0.0}}
 

@@ -1,4 +1,4 @@
-"""Tests of vtdaf.extremes against analytic values and synthetic Gumbel samples."""
+"""Tests of vtdaf.stats.extremes against analytic values and synthetic Gumbel samples."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from vtdaf import extremes as ex
+from vtdaf.stats import extremes as ex
 
 MU, BETA, N_PAPER = 1.2, 0.12, 634  # paper Section 3.2: 634 DAFs under 317 fasteners
 

@@ -1,11 +1,11 @@
-"""vtdaf.fidelity: the (v, λ) surface against the paper's Eqs. 23-24, on synthetic fit tables whose
+"""vtdaf.stats.fidelity: the (v, λ) surface against the paper's Eqs. 23-24, on synthetic fit tables whose
 offsets from Eqs. 23-24 are known, with Eqs. 17-24 written out here by hand."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import fidelity
+from vtdaf.stats import fidelity
 
 
 def _eq23_24(v, lam):

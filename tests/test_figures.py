@@ -7,8 +7,8 @@ import pandas as pd
 import pytest
 
 from vtdaf import figures
-from vtdaf import predictor as pr
-from vtdaf import study
+from vtdaf.stats import predictor as pr
+from vtdaf.stats import study
 
 PAPER = pr.PredictorCoefficients.paper()
 V = np.array([50.0, 100.0, 150.0, 200.0, 300.0, 400.0, 500.0])
@@ -37,7 +37,7 @@ def test_is_blank(tmp_path):
 
 def test_only_figures_imports_matplotlib():
     assert "matplotlib" in sys.modules  # figures imported it
-    import vtdaf.study as st
+    import vtdaf.stats.study as st
 
     assert "matplotlib" not in st.__dict__ and "plt" not in st.__dict__
 

@@ -1,4 +1,4 @@
-"""Tests of vtdaf.irregularity against hand values, scipy and sampling theory."""
+"""Tests of vtdaf.model.irregularity against hand values, scipy and sampling theory."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import integrate, stats
 
-from vtdaf import irregularity as irr
+from vtdaf.model import irregularity as irr
 
 LAM_MEAN = 0.632
 # Table 3 written out again here so the tests do not trust the module's copy.
@@ -335,7 +335,7 @@ def test_periodogram_parseval_and_eq4():
 def test_open_band_is_four_samples_per_wavelength():
     assert irr.shortest_wavelength(0.0, 0.025) == pytest.approx(0.1)
     assert irr.shortest_wavelength(2.0, 0.025) == 2.0
-    from vtdaf.params import from_dict
+    from vtdaf.model.params import from_dict
 
     opts = irr.spectrum_options(from_dict().irregularity)
     assert opts["wavelength_min_m"] == pytest.approx(0.1) and opts["wavelength_max_m"] == 200.0

@@ -7,9 +7,9 @@ import pandas as pd
 import pytest
 
 from vtdaf import io
-from vtdaf import management as mg
-from vtdaf import track_quality as tq
-from vtdaf.params import from_dict
+from vtdaf.inspection import management as mg
+from vtdaf.inspection import track_quality as tq
+from vtdaf.model.params import from_dict
 
 # Three short samples keep each bisection to a fraction of a second.
 SMALL = from_dict({"inspection": {"samples": 3, "sample_length_m": 400.0}})

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from vtdaf.params import ConfigError, check_physical, from_dict, load_config, static_wheel_load_N
+from vtdaf.model.params import ConfigError, check_physical, from_dict, load_config, static_wheel_load_N
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -65,8 +65,8 @@ def test_active_window_changes_peaks_negligibly():
     stresses as they are with the whole substructure integrated (to 1e-4; measured 3e-5 at 40 m)."""
     import numpy as np
 
-    from vtdaf.scenario import irregularity
-    from vtdaf.simulate import build_model, run_dynamic
+    from vtdaf.model.scenario import irregularity
+    from vtdaf.model.simulate import build_model, run_dynamic
 
     peaks = {}
     for w in (0.0, 40.0):

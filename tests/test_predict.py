@@ -7,10 +7,10 @@ import sys
 import pytest
 
 from vtdaf import io
-from vtdaf import management as mg
-from vtdaf import predictor as pr
+from vtdaf.inspection import management as mg
+from vtdaf.stats import predictor as pr
 from vtdaf import workflow_support as ws
-from vtdaf.params import from_dict
+from vtdaf.model.params import from_dict
 
 PAPER = pr.PredictorCoefficients.paper()
 

@@ -1,4 +1,4 @@
-"""Tests of vtdaf.predictor: index fits on synthetic data and the paper's printed numbers."""
+"""Tests of vtdaf.stats.predictor: index fits on synthetic data and the paper's printed numbers."""
 
 import json
 import math
@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from vtdaf import predictor as pr
-from vtdaf.extremes import gumbel_cdf, gumbel_ppf
+from vtdaf.stats import predictor as pr
+from vtdaf.stats.extremes import gumbel_cdf, gumbel_ppf
 
 PAPER = pr.PredictorCoefficients.paper()
 

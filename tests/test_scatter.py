@@ -1,11 +1,13 @@
-"""Realisation scatter (vtdaf.scatter): pooled fits, seed spread and bootstrap intervals on synthetic DAF
+"""Realisation scatter (vtdaf.stats.scatter): pooled fits, seed spread and bootstrap intervals on synthetic DAF
 samples drawn from a known Gumbel(μ, β)."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import extremes, scatter
+from vtdaf.stats import extremes
+
+from vtdaf.stats import scatter
 
 MU, BETA = 1.2, 0.08
 N_FASTENERS = 160  # two bogies -> 320 DAF values per seed
@@ -143,8 +145,9 @@ def test_scatter_table_rejects_mismatched_inputs():
 
 @pytest.mark.filterwarnings("ignore:Eq. 14 boundary not fitted")  # the small grid, not the band
 def test_figures_draw_the_band_and_are_unchanged_without_it(tmp_path):
-    from vtdaf import figures, study
-    from vtdaf import predictor as pr
+    from vtdaf import figures
+    from vtdaf.stats import study
+    from vtdaf.stats import predictor as pr
 
     coef = pr.PredictorCoefficients.paper()
     vv, ll = (a.ravel() for a in np.meshgrid([50.0, 100.0, 200.0, 300.0, 400.0, 500.0], [0.0, 0.632, 0.8, 0.99],

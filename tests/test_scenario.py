@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from vtdaf.params import from_dict
-from vtdaf.scenario import check_scenario, reference, run_scenario, scenario_id
-from vtdaf.simulate import build_model
+from vtdaf.model.params import from_dict
+from vtdaf.model.scenario import check_scenario, reference, run_scenario, scenario_id
+from vtdaf.model.simulate import build_model
 
 
 def test_daf_sample_rule_on_the_paper_track():
@@ -64,7 +64,7 @@ def test_scenario_id_is_canonical():
 def test_sigma0_for_the_line_is_the_mean_reference():
     """daf.sigma0 = line divides every peak by one sigma_0, the mean reference over the sample; the per-fastener
     reading divides by the reference under the same fastener and bogie."""
-    from vtdaf.scenario import daf_frame
+    from vtdaf.model.scenario import daf_frame
 
     s0f, s0r = np.array([10.0, 20.0, 30.0, 99.0]), np.array([12.0, 22.0, 32.0, 99.0])
     sdf, sdr = 1.5 * s0f, 1.2 * s0r

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import yaml
 
-from vtdaf import sensitivity as sens
+from vtdaf.stats import sensitivity as sens
 from vtdaf.io import read_metadata, read_table, read_units
-from vtdaf.params import ConfigError, defaults
+from vtdaf.model.params import ConfigError, defaults
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))

@@ -1,11 +1,11 @@
-"""Tests of vtdaf.study on synthetic data with known answers."""
+"""Tests of vtdaf.stats.study on synthetic data with known answers."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import predictor as pr
-from vtdaf import study
+from vtdaf.stats import predictor as pr
+from vtdaf.stats import study
 
 PAPER = pr.PredictorCoefficients.paper()
 V_GRID = np.arange(50.0, 501.0, 50.0)  # the paper's speeds without the 5 km/h reference

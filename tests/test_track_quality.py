@@ -1,4 +1,4 @@
-"""Tests of vtdaf.track_quality against closed forms, a slow obvious reference and sampling."""
+"""Tests of vtdaf.inspection.track_quality against closed forms, a slow obvious reference and sampling."""
 
 import math
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from vtdaf import irregularity as irr
-from vtdaf import track_quality as tq
+from vtdaf.model import irregularity as irr
+from vtdaf.inspection import track_quality as tq
 
 LAM_MEAN = 0.632
 

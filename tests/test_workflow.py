@@ -12,7 +12,7 @@ import yaml
 
 from vtdaf import workflow_support as ws
 from vtdaf.io import read_metadata, read_units
-from vtdaf.params import SPEC
+from vtdaf.model.params import SPEC
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -161,7 +161,7 @@ def test_every_stage_and_figure(small_runs):
 
 def test_every_parquet_has_metadata_and_units(small_runs):
     from vtdaf import __version__
-    from vtdaf.params import load_config
+    from vtdaf.model.params import load_config
 
     files = sorted((small_runs["2"] / "results").rglob("*.parquet"))
     assert len(files) > 100
@@ -220,7 +220,7 @@ def test_package_sources_are_inputs_of_the_rules_that_import_them(small_runs):
     lines = (r.stdout + r.stderr).splitlines()
     start = next(k for k, ln in enumerate(lines) if ln.startswith("rule dynamics:"))
     inputs = next(ln for ln in lines[start:] if ln.strip().startswith("input:"))
-    assert "src/vtdaf/simulate.py" in inputs and "src/vtdaf/dynamics.py" in inputs
+    assert "src/vtdaf/model/simulate.py" in inputs and "src/vtdaf/model/kernels.py" in inputs
     assert "figures.py" not in inputs and "study.py" not in inputs and "management.py" not in inputs
     assert "fidelity.py" not in inputs and "diagnosis.py" not in inputs
 

@@ -41,7 +41,7 @@ def _parse_set(items: list[str]) -> dict:
 
 
 def _config(args):
-    from .params import load_config
+    from vtdaf.model.params import load_config
 
     path = args.config
     if path is None and Path("config.yaml").exists():
@@ -51,8 +51,8 @@ def _config(args):
 
 
 def _say_config(cfg, path, args, log) -> None:
-    """The config, its overlays and the reading of the paper it is (vtdaf.params.reading_summary)."""
-    from .params import reading_summary
+    """The config, its overlays and the reading of the paper it is (vtdaf.model.params.reading_summary)."""
+    from vtdaf.model.params import reading_summary
 
     over = "".join(f" + {o}" for o in (args.configfile or ()))
     print(f"vtdaf: config {path or '(built-in defaults)'}{over} [{cfg.config_hash()}]", file=log)
@@ -60,9 +60,9 @@ def _say_config(cfg, path, args, log) -> None:
 
 
 def _cmd_scenario(args) -> int:
-    from . import io
-    from .params import check_physical, reading_summary
-    from .scenario import (
+    from vtdaf import io
+    from vtdaf.model.params import check_physical, reading_summary
+    from vtdaf.model.scenario import (
         DAF_UNITS,
         PEAKS_UNITS,
         check_scenario,
@@ -71,7 +71,7 @@ def _cmd_scenario(args) -> int:
         run_scenario,
         scenario_id,
     )
-    from .simulate import build_model
+    from vtdaf.model.simulate import build_model
 
     v, lam, seed = check_scenario(args.speed, args.lam, args.seed)
     cfg, path = _config(args)
@@ -108,7 +108,7 @@ def _cmd_scenario(args) -> int:
 
 
 def _cmd_inspect(args) -> int:
-    from .io import describe_table
+    from vtdaf.io import describe_table
 
     for p in args.files:
         if not Path(p).exists():
@@ -129,9 +129,9 @@ def _parse_management(text: str) -> tuple[str, float]:
 
 
 def _cmd_predict(args) -> int:
-    from .critical_speed import track_critical_speed
-    from .params import reading_summary
-    from .design import (
+    from vtdaf.model.critical_speed import track_critical_speed
+    from vtdaf.model.params import reading_summary
+    from vtdaf.inspection.design import (
         check_lam,
         check_lam_range,
         check_p,
@@ -149,7 +149,7 @@ def _cmd_predict(args) -> int:
     cfg, path = _config(args)
     management = None
     if args.management:
-        from .management import lambda_of_management_value
+        from vtdaf.inspection.management import lambda_of_management_value
 
         name, value = _parse_management(args.management)
         management = lambda_of_management_value(name, value, cfg, results=args.results)
@@ -182,7 +182,7 @@ def _cmd_predict(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from vtdaf import __version__
 
     p = _Parser(prog="vtdaf", description="Dynamic amplification factors of slab-track foundation stress.")
     p.add_argument("--version", action="version", version=f"vtdaf {__version__}")
@@ -232,8 +232,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from .params import ConfigError
-    from .simulate import SimulationError
+    from vtdaf.model.params import ConfigError
+    from vtdaf.model.simulate import SimulationError
 
     try:
         return args.func(args)

@@ -2,7 +2,7 @@
 
 The only vtdaf module that imports matplotlib (Agg backend, no display needed). Each function takes
 data already computed elsewhere, writes one PNG to ``path`` and returns the path; no science
-is done here beyond evaluating the curves of :mod:`vtdaf.predictor` for drawing, unit
+is done here beyond evaluating the curves of :mod:`vtdaf.stats.predictor` for drawing, unit
 conversion and the amplitude spectrum of a time history for display.
 """
 
@@ -17,9 +17,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-
-from vtdaf import extremes  # noqa: E402
-from vtdaf import predictor as pr  # noqa: E402
+  # noqa: E402
+from vtdaf.stats import extremes
+from vtdaf.stats import predictor as pr  # noqa: E402
 
 __all__ = [
     "DPI",
@@ -133,7 +133,7 @@ def fig4_histories(histories: dict, fastener: int, path, x_fastener_m: float | N
     Parameters
     ----------
     histories : dict
-        v [km h⁻¹] -> history table (:func:`vtdaf.scenario.history_table`).
+        v [km h⁻¹] -> history table (:func:`vtdaf.model.scenario.history_table`).
     fastener : int
         Monitored fastener index ``i`` (columns ``f{i}_...``).
     x_fastener_m : float, optional
@@ -237,7 +237,7 @@ def fig7_histogram(daf_values, fit_row: pd.Series, path) -> Path:
     daf_values : array_like
         DAF sample φ [-].
     fit_row : Series
-        The :func:`vtdaf.study.fit_scenario` row (``gumbel_lsq_mu``, ``gumbel_lsq_beta``,
+        The :func:`vtdaf.stats.study.fit_scenario` row (``gumbel_lsq_mu``, ``gumbel_lsq_beta``,
         ``normal_mean``, ``normal_sd``).
     """
     from scipy import stats  # only the normal pdf/cdf for drawing
@@ -278,7 +278,7 @@ def fig8_9_contours(grid: pd.DataFrame, which: str, boundary, path) -> Path:
     Parameters
     ----------
     grid : DataFrame
-        :func:`vtdaf.study.parameter_grid` (``v_kmh`` [km h⁻¹], ``lam`` [-], ``mu``, ``beta`` [-]).
+        :func:`vtdaf.stats.study.parameter_grid` (``v_kmh`` [km h⁻¹], ``lam`` [-], ``mu``, ``beta`` [-]).
     which : {"mu", "beta"}
     boundary : (a, b, c) or object with attributes a, b, c, optional
         Boundary λ = a·exp(−v/b) + c (b in km h⁻¹); None draws none.
@@ -314,12 +314,12 @@ def fig10_11_speed(grid: pd.DataFrame, indices: pd.DataFrame, coef: pr.Predictor
     grid : DataFrame
         Parameter grid.
     indices : DataFrame
-        :func:`vtdaf.study.normalisation` indices (``I_mu_v``, ``I_beta_v``).
+        :func:`vtdaf.stats.study.normalisation` indices (``I_mu_v``, ``I_beta_v``).
     coef : PredictorCoefficients
         For the fitted Eq. 17/18 line.
     which : {"mu", "beta"}
     band : DataFrame, optional
-        The :func:`vtdaf.scatter.scatter_table` (``v_kmh``, ``lam``, ``{which}_lo``, ``{which}_hi``,
+        The :func:`vtdaf.stats.scatter.scatter_table` (``v_kmh``, ``lam``, ``{which}_lo``, ``{which}_hi``,
         ``level``): its bootstrap interval is shaded per λ in the left panel, pinned to zero width at the
         exact v = 0 point. Without it the figure is as before.
     """
@@ -364,7 +364,7 @@ def fig12_lambda(grid: pd.DataFrame, indices: pd.DataFrame, coef: pr.PredictorCo
     """μ, I_μλ, β, I_βλ against λ per speed with the Eq. 21/22 curves (paper Fig. 12).
 
     Indices are drawn for v > ``v_min_fit`` [km h⁻¹], the points the fits use. With ``band`` (the
-    :func:`vtdaf.scatter.scatter_table`) the bootstrap intervals of μ and β are shaded per speed in
+    :func:`vtdaf.stats.scatter.scatter_table`) the bootstrap intervals of μ and β are shaded per speed in
     panels (a) and (c); without it the figure is as before.
     """
     speeds = sorted(grid["v_kmh"].unique())
@@ -457,7 +457,7 @@ def fig_empirical_comparison(fitted: pr.PredictorCoefficients, path, paper: pr.P
                              points=((0.632, 0.75), (0.632, 0.95), (0.99, 0.75), (0.99, 0.95)),
                              v_max_kmh: float = 500.0) -> Path:
     """Design DAFs φ(v, λ, p) (Eq. 25) over 0 ... v_max beside the empirical speed factors of
-    :mod:`vtdaf.empirical` (Eisenmann within its 0-200 km/h range; the Chinese design values at 300 km/h).
+    :mod:`vtdaf.inspection.empirical` (Eisenmann within its 0-200 km/h range; the Chinese design values at 300 km/h).
 
     Parameters
     ----------
@@ -468,7 +468,7 @@ def fig_empirical_comparison(fitted: pr.PredictorCoefficients, path, paper: pr.P
     points : sequence of (λ, p)
         The design points drawn.
     """
-    from vtdaf import empirical as emp
+    from vtdaf.inspection import empirical as emp
 
     v = np.linspace(0.0, v_max_kmh, 251)
     fig, ax = plt.subplots(figsize=(7.2, 4.8))
@@ -498,18 +498,18 @@ def fig_empirical_comparison(fitted: pr.PredictorCoefficients, path, paper: pr.P
 
 
 def fig_sensitivity(summary: pd.DataFrame, path, targets=None) -> Path:
-    """One panel per paper target of :mod:`vtdaf.sensitivity`: the value of every variant with its seed s.d.
+    """One panel per paper target of :mod:`vtdaf.stats.sensitivity`: the value of every variant with its seed s.d.
     as error bar, and the paper's value as a horizontal line; then, where the summary has them, the rms of
     μ and β against Eqs. 23-24 over the surface (v >= 150 km/h, λ > 0) per variant.
 
     Parameters
     ----------
     summary : DataFrame
-        :func:`vtdaf.sensitivity.summarise`.
+        :func:`vtdaf.stats.sensitivity.summarise`.
     targets : sequence, optional
-        (v [km/h], λ [-], quantity, paper value, label) rows; :data:`vtdaf.sensitivity.PAPER_TARGETS` by default.
+        (v [km/h], λ [-], quantity, paper value, label) rows; :data:`vtdaf.stats.sensitivity.PAPER_TARGETS` by default.
     """
-    from vtdaf import sensitivity as sens
+    from vtdaf.stats import sensitivity as sens
 
     targets = sens.PAPER_TARGETS if targets is None else targets
     rows = sens.paper_rows(summary)
@@ -564,7 +564,7 @@ def is_blank(path, tol: float = 1e-3) -> bool:
 
 def fig_surface_speed(cells: pd.DataFrame, path, lams=(0.25, 0.632, 0.99),
                       coef: pr.PredictorCoefficients | None = None, label: str = "") -> Path:
-    """μ(v) and β(v) of this run (seed mean ± seed s.d., :func:`vtdaf.fidelity.surface_cells`) beside the
+    """μ(v) and β(v) of this run (seed mean ± seed s.d., :func:`vtdaf.stats.fidelity.surface_cells`) beside the
     paper's Eqs. 23-24 (its printed coefficients, or ``coef``) for each λ of ``lams`` that the cells hold."""
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.2))
     v_line = np.linspace(0.0, 500.0, 251)
@@ -598,7 +598,7 @@ _PASSING_STYLE = {"fastener_passing": ("C3", "fastener passing v/l_s"), "slab_pa
 
 def fig_diagnosis(transfer: pd.DataFrame, spectra: pd.DataFrame, frequencies: pd.DataFrame, path,
                   f_range_hz=None) -> Path:
-    """Which frequencies make the foundation stress, one row per speed (:mod:`vtdaf.diagnosis`).
+    """Which frequencies make the foundation stress, one row per speed (:mod:`vtdaf.model.diagnosis`).
 
     Columns: the amplitude spectrum of the subgrade stress under the monitored fastener [kPa], the Welch
     spectrum of the leading wheel's force [kN], and the moving-roughness transfer |H| from irregularity
@@ -609,7 +609,7 @@ def fig_diagnosis(transfer: pd.DataFrame, spectra: pd.DataFrame, frequencies: pd
     Parameters
     ----------
     transfer, spectra, frequencies : DataFrame
-        :func:`vtdaf.diagnosis.diagnosis_tables` (units in :data:`vtdaf.diagnosis.TRANSFER_UNITS` etc.).
+        :func:`vtdaf.model.diagnosis.diagnosis_tables` (units in :data:`vtdaf.model.diagnosis.TRANSFER_UNITS` etc.).
     f_range_hz : (float, float), optional
         Frequency axis [Hz]; by default the frequencies of ``transfer``.
     """

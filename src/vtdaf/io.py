@@ -19,7 +19,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from . import __version__
+from vtdaf import __version__
 
 SCHEMA_VERSION = 1
 META_KEY = b"vtdaf"
@@ -62,7 +62,7 @@ def write_table(df: pd.DataFrame, path: str | Path, *, kind: str, units: dict[st
                 config=None, config_hash: str = "", scenario: dict | None = None, extra: dict | None = None) -> Path:
     """Write ``df`` to ``path`` atomically, with file metadata and a unit for every column.
 
-    ``config`` (a :class:`vtdaf.params.ModelConfig`) puts the resolved model values (``config``) and their
+    ``config`` (a :class:`vtdaf.model.params.ModelConfig`) puts the resolved model values (``config``) and their
     hash (``config_hash``) into the metadata; without it only ``config_hash`` is written, if given.
     """
     if config is not None:

@@ -1,8 +1,8 @@
 """What the Snakemake workflow needs from vtdaf beyond the science: its config schema, validation, the
 scenario grid's file names, and small adapters between the per-stage Parquet tables and the library.
 
-The JSON schema of the model sections is generated here from :data:`vtdaf.params.SPEC`, so that the
-workflow's validation and :func:`vtdaf.params.load_config` can never disagree about a key, a unit or a range;
+The JSON schema of the model sections is generated here from :data:`vtdaf.model.params.SPEC`, so that the
+workflow's validation and :func:`vtdaf.model.params.load_config` can never disagree about a key, a unit or a range;
 only the workflow's own sections (grid, realisations, figures) are written by hand, in
 ``workflow/schemas/config.schema.yaml``.
 
@@ -22,11 +22,11 @@ from typing import Any
 
 import yaml
 
-from .params import SPEC, WORKFLOW_SECTIONS, ConfigError, ModelConfig, Param, from_dict
+from vtdaf.model.params import SPEC, WORKFLOW_SECTIONS, ConfigError, ModelConfig, Param, from_dict
 
 # --- file names of the scenario grid -------------------------------------------------------------------
 
-#: Canonical spellings (what :func:`vtdaf.scenario.scenario_id` writes): no trailing zeros, no exponent,
+#: Canonical spellings (what :func:`vtdaf.model.scenario.scenario_id` writes): no trailing zeros, no exponent,
 #: no leading zeros.  Used as Snakemake ``wildcard_constraints`` so ``v400`` and ``v400.0`` never name two
 #: files.
 WILDCARD_PATTERNS = {
@@ -37,12 +37,12 @@ WILDCARD_PATTERNS = {
 
 
 def number_name(x: float) -> str:
-    """The name a speed or a λ takes in file names: ``f"{x:g}"``, as in :func:`vtdaf.scenario.scenario_id`."""
+    """The name a speed or a λ takes in file names: ``f"{x:g}"``, as in :func:`vtdaf.model.scenario.scenario_id`."""
     return f"{float(x):g}"
 
 
 def scenario_name(v_kmh: float, lam: float, seed: int) -> str:
-    """File stem of a scenario, ``v400_lam0.632_s0``, the same string as :func:`vtdaf.scenario.scenario_id`
+    """File stem of a scenario, ``v400_lam0.632_s0``, the same string as :func:`vtdaf.model.scenario.scenario_id`
     (which is not imported here because it would load numba)."""
     return f"v{number_name(v_kmh)}_lam{number_name(lam)}_s{int(seed)}"
 
@@ -67,7 +67,7 @@ _JSON_TYPES = {float: "number", int: "integer", str: "string"}
 
 
 def _param_schema(p: Param) -> dict:
-    """JSON-schema of one :class:`vtdaf.params.Param`."""
+    """JSON-schema of one :class:`vtdaf.model.params.Param`."""
     out: dict[str, Any] = {"description": f"{p.description} [{p.unit}]", "default": copy.deepcopy(p.default)}
     if p.kind is list:
         out.update(type="array", items={"type": "integer"})
@@ -83,7 +83,7 @@ def _param_schema(p: Param) -> dict:
 
 
 def model_schema() -> dict:
-    """JSON-schema ``properties`` of the model sections, generated from :data:`vtdaf.params.SPEC`."""
+    """JSON-schema ``properties`` of the model sections, generated from :data:`vtdaf.model.params.SPEC`."""
     return {sec: {"type": "object", "description": f"model parameters: {sec}", "default": {},
                   "additionalProperties": False,
                   "properties": {key: _param_schema(p) for key, p in keys.items()}}
@@ -97,7 +97,7 @@ def config_schema(workflow_schema: str | Path) -> dict:
     clash = sorted(set(schema.get("properties", {})) & set(SPEC))
     if clash:
         raise ConfigError(f"{workflow_schema} declares model section(s) {clash}; they are generated from "
-                          f"vtdaf.params.SPEC and must not be written by hand")
+                          f"vtdaf.model.params.SPEC and must not be written by hand")
     schema.setdefault("properties", {}).update(model_schema())
     return schema
 
@@ -128,7 +128,7 @@ def _set_defaults(schema: dict, data: dict) -> None:
 def validate_config(config: dict, workflow_schema: str | Path) -> ModelConfig:
     """Validate the workflow config in place (defaults filled in) and return its model part.
 
-    Raises :class:`vtdaf.params.ConfigError` with one line naming the offending key: an unknown key, a value
+    Raises :class:`vtdaf.model.params.ConfigError` with one line naming the offending key: an unknown key, a value
     out of its range (a negative stiffness, λ >= 1), a duplicate speed, λ or figure scenario not in the grid.
     """
     from jsonschema import Draft202012Validator
@@ -220,8 +220,8 @@ def irregularity_tables(cfg: ModelConfig, lam: float, seed: int):
     import numpy as np
     import pandas as pd
 
-    from .irregularity import periodogram, psd, spectrum_options
-    from .scenario import irregularity
+    from vtdaf.model.irregularity import periodogram, psd, spectrum_options
+    from vtdaf.model.scenario import irregularity
 
     ir = cfg.irregularity
     x, eta = irregularity(cfg, cfg.track_length_m, lam, seed)
@@ -239,9 +239,9 @@ def irregularity_tables(cfg: ModelConfig, lam: float, seed: int):
 
 def run_tables(model, v_kmh: float, lam: float, seed: int, profile_df):
     """Run one scenario over the profile of its irregularity table.  Returns (peaks_df, history_df,
-    history_units); the per-fastener peaks carry :data:`vtdaf.scenario.PEAKS_UNITS`."""
-    from .scenario import check_scenario, history_table, peaks_table, scenario_id
-    from .simulate import SimulationError, run_dynamic
+    history_units); the per-fastener peaks carry :data:`vtdaf.model.scenario.PEAKS_UNITS`."""
+    from vtdaf.model.scenario import check_scenario, history_table, peaks_table, scenario_id
+    from vtdaf.model.simulate import SimulationError, run_dynamic
 
     v_kmh, lam, seed = check_scenario(v_kmh, lam, seed)
     x = profile_df["x_m"].to_numpy()
@@ -260,7 +260,7 @@ def reference_table(model):
     v -> 0 limit every wheel carries its static load)."""
     import pandas as pd
 
-    from .scenario import reference
+    from vtdaf.model.scenario import reference
 
     ref = reference(model)
     return pd.DataFrame({"fastener": range(model.track.n_dst), "x_m": model.track.fastener_x,
@@ -269,10 +269,10 @@ def reference_table(model):
 
 def daf_from_tables(peaks_df, reference_df, v_kmh: float, lam: float, seed: int, sigma0: str = "per_fastener"):
     """The DAF sample of paper Eq. 11 from a run's peaks table and a reference table (quasi-static, or the
-    peaks table of the reference-speed run), by :func:`vtdaf.scenario.daf_frame` (the function behind :func:`vtdaf.scenario.daf_table`)."""
+    peaks table of the reference-speed run), by :func:`vtdaf.model.scenario.daf_frame` (the function behind :func:`vtdaf.model.scenario.daf_table`)."""
     import numpy as np
 
-    from .scenario import daf_frame
+    from vtdaf.model.scenario import daf_frame
 
     fast = peaks_df["fastener"].to_numpy()
     ref_fast = reference_df["fastener"].to_numpy()
@@ -293,11 +293,11 @@ def monitored_fasteners(history_df) -> list[int]:
 
 def static_passage_kPa(model, fastener: int, x_car_m):
     """Quasi-static subgrade stress [kPa] under ``fastener`` with the car centre at ``x_car_m`` [m]: the
-    static wheel loads times the stress influence line (:func:`vtdaf.system.stress_influence_lines`), the
+    static wheel loads times the stress influence line (:func:`vtdaf.model.system.stress_influence_lines`), the
     same superposition as the quasi-static σ0 (the model's counterpart of paper Eq. 9)."""
     import numpy as np
 
-    from .system import stress_influence_lines
+    from vtdaf.model.system import stress_influence_lines
 
     x = np.asarray(x_car_m, dtype=float)
     # one influence line (one static solve) evaluated at every wheel's positions
@@ -336,7 +336,7 @@ COEFFICIENT_UNITS = {"name": "-", "index": "-", "value": "varies"}
 
 
 def coefficients_table(coef):
-    """A :class:`vtdaf.predictor.PredictorCoefficients` as a tidy table: one row per number (``index`` is
+    """A :class:`vtdaf.stats.predictor.PredictorCoefficients` as a tidy table: one row per number (``index`` is
     the position within a tuple-valued field, -1 for a scalar field); units vary by field (see its
     docstring)."""
     import pandas as pd
@@ -354,7 +354,7 @@ def coefficients_table(coef):
 
 def coefficients_from_table(df):
     """Inverse of :func:`coefficients_table`."""
-    from .predictor import PredictorCoefficients
+    from vtdaf.stats.predictor import PredictorCoefficients
 
     out: dict = {}
     for name, g in df.groupby("name", sort=False):
@@ -377,7 +377,7 @@ PAPER_INFLUENCE_M = {"fastener": 5.86, "subgrade": 9.03}
 
 
 def influence_length_table(history_df, peaks_df, fraction: float = INFLUENCE_FRACTION):
-    """Rows for :func:`vtdaf.study.paper_comparison` (``extra_rows``): the bogie influence length at the
+    """Rows for :func:`vtdaf.stats.study.paper_comparison` (``extra_rows``): the bogie influence length at the
     fastener (fastener force) and at the subgrade surface, by :func:`influence_lengths`."""
     import pandas as pd
 
@@ -408,9 +408,9 @@ def write_run_manifest(config: dict, path, repo_dir) -> Path:
 
     import snakemake
 
-    from . import __version__
-    from .io import atomic_write
-    from .params import reading_summary
+    from vtdaf import __version__
+    from vtdaf.io import atomic_write
+    from vtdaf.model.params import reading_summary
 
     def git(*args):
         try:

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import vtdaf
 from vtdaf import workflow_support as ws
-from vtdaf.params import ConfigError
+from vtdaf.model.params import ConfigError
 
 # Validate before anything else is defined. An unknown key, a value out of range, a duplicate speed or λ
 # stops here with one line naming the key.
@@ -22,19 +22,26 @@ SPEEDS = [float(v) for v in config["grid"]["speeds_kmh"]]
 
 
 # A script job reruns when its script changes, not when the vtdaf code it imports does; so the package
-# sources are declared as inputs.  Model rules do not depend on the study and figure modules.
+# sources are declared as inputs, layer by layer: a run depends on the model layer, not on the statistics,
+# the inspection desk or the figures.
 _PKG = Path(vtdaf.__file__).parent
-# diagnosis.py is read by the diagnosis rule alone (workflow/rules/diagnosis.smk), so that editing it reruns no run.
-_SOURCES = sorted(str(p) for p in _PKG.glob("*.py") if p.name not in ("cli.py", "diagnosis.py"))
-# The design-desk modules (Table 7, vtdaf predict, empirical factors) are used by no simulation.
-_DESIGN = ("design.py", "management.py", "track_quality.py", "empirical.py", "critical_speed.py")
-MODEL_SOURCES = [p for p in _SOURCES if Path(p).name not in ("study.py", "figures.py", "scatter.py", "sensitivity.py",
-                                                             "predictor.py", "fidelity.py", *_DESIGN)]
-TABLE7_SOURCES = [p for p in _SOURCES
-                  if Path(p).name in ("params.py", "irregularity.py", "track_quality.py", "management.py", "io.py")]
-STUDY_SOURCES = [p for p in _SOURCES if Path(p).name not in ("figures.py", "sensitivity.py")]
-SENSITIVITY_SOURCES = [p for p in _SOURCES if Path(p).name != "figures.py"]
-FIGURE_SOURCES = _SOURCES
+
+
+def _layer(*rooms, skip=()):
+    """Sources of the package's top-level modules and of the named subpackages, less ``skip`` (file names)."""
+    files = [*_PKG.glob("*.py"), *(p for room in rooms for p in (_PKG / room).glob("*.py"))]
+    return sorted(str(p) for p in files if p.name not in ("cli.py", "__main__.py", "figures.py", *skip))
+
+
+# diagnosis.py is read by the diagnosis rule alone (workflow/rules/diagnosis.smk), so that editing it reruns
+# no run; the critical speed is used by the design desk alone.
+MODEL_SOURCES = _layer("model", skip=("diagnosis.py", "critical_speed.py"))
+TABLE7_SOURCES = [p for p in _layer("model", "inspection")
+                  if Path(p).name in ("params.py", "spectra.py", "irregularity.py", "track_quality.py",
+                                      "management.py", "io.py", "paper.py")]
+STUDY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py", "sensitivity.py"))
+SENSITIVITY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py",))
+FIGURE_SOURCES = [*SENSITIVITY_SOURCES, str(_PKG / "figures.py")]
 
 
 def name(v, lam, seed):
@@ -92,7 +99,7 @@ def all_outputs():
 # --- the sensitivity study (workflow/rules/sensitivity.smk) ---
 import re
 
-from vtdaf import sensitivity as sens
+from vtdaf.stats import sensitivity as sens
 
 SENS = config["sensitivity"]
 try:

@@ -1,8 +1,8 @@
 # The frequency diagnosis: which frequencies make the foundation stress at each speed.  The model's own
-# moving-roughness transfer from irregularity to subgrade stress and wheel force (vtdaf.diagnosis), the
+# moving-roughness transfer from irregularity to subgrade stress and wheel force (vtdaf.model.diagnosis), the
 # spectra of the grid's monitored histories at λ = 0.632, seed 0, and the natural and passing frequencies
-# with the band the irregularity excites.  Speeds: vtdaf.diagnosis.DIAGNOSIS_SPEEDS_KMH on the grid.
-from vtdaf import diagnosis as diag
+# with the band the irregularity excites.  Speeds: vtdaf.model.diagnosis.DIAGNOSIS_SPEEDS_KMH on the grid.
+from vtdaf.model import diagnosis as diag
 
 DIAGNOSIS_SPEEDS = diag.diagnosis_speeds(SPEEDS) or list(diag.DIAGNOSIS_SPEEDS_KMH)
 DIAGNOSIS_HISTORIES = [
@@ -15,7 +15,7 @@ DIAGNOSIS_HISTORIES = [
 rule diagnosis:
     input:
         histories=DIAGNOSIS_HISTORIES,
-        sources=[*FIGURE_SOURCES, str(_PKG / "diagnosis.py")],
+        sources=[*FIGURE_SOURCES, str(_PKG / "model" / "diagnosis.py")],
     output:
         transfer="results/tables/diagnosis_transfer.parquet",
         spectra="results/tables/diagnosis_spectra.parquet",

@@ -17,7 +17,7 @@ rule combine_fits:
 
 
 # The spread of mu and beta over the realisations (seeds 0 ... N-1) of each (v, lambda), and a bootstrap
-# interval (over seeds, or over fastener blocks when there is one seed); see vtdaf.scatter.  The bootstrap
+# interval (over seeds, or over fastener blocks when there is one seed); see vtdaf.stats.scatter.  The bootstrap
 # settings are statistical, not physical, so they live here as params (a change reruns the rule).
 rule scatter:
     input:
@@ -130,7 +130,7 @@ rule table7:
 
 
 # The reproduction judged on the whole (v, lambda) surface: every cell with v >= 150 km/h and lambda > 0
-# (seed means) against the paper's printed Eqs. 23-24, and its summary (vtdaf.fidelity).
+# (seed means) against the paper's printed Eqs. 23-24, and its summary (vtdaf.stats.fidelity).
 rule surface_fidelity:
     input:
         fits=rules.combine_fits.output.table,

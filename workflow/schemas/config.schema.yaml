@@ -1,7 +1,7 @@
 # JSON Schema of config.yaml: the workflow's own sections, written by hand.
 # The model sections (vehicle, rail, ..., daf) are NOT written here: vtdaf.workflow_support.config_schema()
-# generates them from vtdaf.params.SPEC (units, ranges, choices, defaults) and adds them to this schema,
-# so that the workflow's validation and vtdaf.params.load_config can never drift apart.
+# generates them from vtdaf.model.params.SPEC (units, ranges, choices, defaults) and adds them to this schema,
+# so that the workflow's validation and vtdaf.model.params.load_config can never drift apart.
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: vtdaf workflow configuration (paper Sec. 4.2 scenario grid plus the model parameters)
 type: object
@@ -169,7 +169,7 @@ properties:
               default: ""
             overrides:
               type: object
-              description: overrides of the model sections (section -> key -> value), checked by vtdaf.params
+              description: overrides of the model sections (section -> key -> value), checked by vtdaf.model.params
               default: {}
             combine:
               type: array

@@ -3,7 +3,7 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
-from vtdaf.predictor import PredictorCoefficients
+from vtdaf.stats.predictor import PredictorCoefficients
 
 coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
 figures.fig_empirical_comparison(coef, snakemake.output.figure, paper=PredictorCoefficients.paper())

@@ -3,9 +3,9 @@ tables), and the figure that draws them."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import diagnosis as dg
+from vtdaf.model import diagnosis as dg
 from vtdaf import figures, io
-from vtdaf.simulate import build_model
+from vtdaf.model.simulate import build_model
 
 histories = [io.read_table(p, kind="history") for p in snakemake.input.histories]
 transfer, spectra, frequencies, info = dg.diagnosis_tables(build_model(cfg), histories,

@@ -7,8 +7,8 @@ import sys
 import time
 
 from vtdaf import io
-from vtdaf.scenario import PEAKS_UNITS
-from vtdaf.simulate import build_model
+from vtdaf.model.scenario import PEAKS_UNITS
+from vtdaf.model.simulate import build_model
 
 lam, seed = float(snakemake.wildcards.lam), int(snakemake.wildcards.seed)
 profile = io.read_table(snakemake.input.profile, kind="irregularity_profile")

@@ -10,7 +10,7 @@ tables = [io.read_table(p, kind="irregularity_psd") for p in snakemake.input.psd
 mm2 = 1e6  # m^2/(1/m) -> mm^2/(1/m)
 targets = {float(t["lam"].iloc[0]): t["target_psd_m2_m"].to_numpy() * mm2 for t in tables}
 sample = next(t for t in tables if np.isclose(t["lam"].iloc[0], snakemake.params.sample_lam))
-from vtdaf.irregularity import spectrum_options
+from vtdaf.model.irregularity import spectrum_options
 
 opts = spectrum_options(cfg.irregularity)
 figures.fig2_psd(tables[0]["f_per_m"].to_numpy(), targets, sample["f_per_m"].to_numpy(),

@@ -4,8 +4,8 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
-from vtdaf.analytical import laminated_beam_stress, laminated_track_properties
-from vtdaf.simulate import build_model
+from vtdaf.model.analytical import laminated_beam_stress, laminated_track_properties
+from vtdaf.model.simulate import build_model
 
 history = io.read_table(snakemake.input.history, kind="history")
 peaks = io.read_table(snakemake.input.peaks, kind="peaks")

@@ -2,7 +2,8 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import figures, io, study
+from vtdaf import figures, io
+from vtdaf.stats import study
 
 which = snakemake.wildcards.which
 grid = study.parameter_grid(io.read_table(snakemake.input.fits, kind="fits"))

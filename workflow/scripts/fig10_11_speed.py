@@ -3,7 +3,8 @@ the Eq. 17/18 fit."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import figures, io, study
+from vtdaf import figures, io
+from vtdaf.stats import study
 
 grid = study.parameter_grid(io.read_table(snakemake.input.fits, kind="fits"))
 coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))

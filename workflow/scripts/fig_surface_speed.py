@@ -3,7 +3,7 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
-from vtdaf.params import reading_summary
+from vtdaf.model.params import reading_summary
 
 figures.fig_surface_speed(io.read_table(snakemake.input.cells, kind="surface_cells"), snakemake.output.figure,
                           label=reading_summary(cfg))

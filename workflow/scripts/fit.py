@@ -2,7 +2,8 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io, study
+from vtdaf import io
+from vtdaf.stats import study
 
 lam, seed = float(snakemake.wildcards.lam), int(snakemake.wildcards.seed)
 for v, daf_path, out in zip(snakemake.params.speeds, snakemake.input.dafs, snakemake.output.tables, strict=True):

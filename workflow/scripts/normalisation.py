@@ -2,7 +2,8 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io, study
+from vtdaf import io
+from vtdaf.stats import study
 
 indices, units, regression, reg_units, coef = study.normalisation(io.read_table(snakemake.input.fits, kind="fits"))
 

@@ -4,8 +4,10 @@ import sys
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import fidelity, io, study
-from vtdaf.params import reading_summary
+from vtdaf import io
+from vtdaf.stats import fidelity
+from vtdaf.stats import study
+from vtdaf.model.params import reading_summary
 
 inp = snakemake.input
 df, units = study.paper_comparison(

@@ -2,7 +2,8 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io, study
+from vtdaf import io
+from vtdaf.stats import study
 
 coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
 dafs = [io.read_table(p, kind="daf") for p in snakemake.input.dafs]

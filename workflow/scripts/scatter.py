@@ -2,7 +2,8 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io, scatter
+from vtdaf import io
+from vtdaf.stats import scatter
 
 dafs = [io.read_table(p, kind="daf") for p in snakemake.input.dafs]
 df, units = scatter.scatter_table(dafs, io.read_table(snakemake.input.fits, kind="fits"),

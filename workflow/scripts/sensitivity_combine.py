@@ -2,7 +2,8 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io, sensitivity
+from vtdaf import io
+from vtdaf.stats import sensitivity
 
 table = sensitivity.run_table([io.read_table(p, kind="sensitivity_run") for p in snakemake.input.tables])
 io.write_table(table, snakemake.output.table, kind="sensitivity", units=sensitivity.RUN_UNITS,

@@ -6,9 +6,13 @@ base = ws.start_script(snakemake)
 import sys
 import time
 
-from vtdaf import io, sensitivity, study
-from vtdaf.scenario import reference, run_scenario
-from vtdaf.simulate import build_model
+from vtdaf import io
+
+from vtdaf.stats import sensitivity
+
+from vtdaf.stats import study
+from vtdaf.model.scenario import reference, run_scenario
+from vtdaf.model.simulate import build_model
 
 variant = snakemake.wildcards.variant
 lam, seed = float(snakemake.wildcards.lam), int(snakemake.wildcards.seed)

@@ -1,8 +1,9 @@
-"""The (v, λ) surface against the paper's Eqs. 23-24: one row per cell and a summary (vtdaf.fidelity)."""
+"""The (v, λ) surface against the paper's Eqs. 23-24: one row per cell and a summary (vtdaf.stats.fidelity)."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import fidelity, io
+from vtdaf import io
+from vtdaf.stats import fidelity
 
 fits = io.read_table(snakemake.input.fits, kind="fits")
 cells = fidelity.surface_cells(fits, mu_col="gumbel_lsq_mu", beta_col="gumbel_lsq_beta")

@@ -4,7 +4,8 @@ import sys
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io, management
+from vtdaf import io
+from vtdaf.inspection import management
 
 df, units = management.table7(cfg, progress=lambda line: print(line, file=sys.stderr))
 io.write_table(df, snakemake.output.table, kind="table7_management", units=units, config=cfg)

@@ -18,9 +18,9 @@ import re
 import numpy as np
 import pandas as pd
 
-from . import fidelity
-from .params import ConfigError, ModelConfig, from_dict, merge_overrides
-from .workflow_support import WILDCARD_PATTERNS, number_name
+from vtdaf.stats import fidelity
+from vtdaf.model.params import ConfigError, ModelConfig, from_dict, merge_overrides
+from vtdaf.workflow_support import WILDCARD_PATTERNS, number_name
 
 #: Most combinations of options (variants with ``combine``) the study runs: each one costs a full design.
 MAX_COMBINATIONS = 5
@@ -38,7 +38,7 @@ PAPER_TARGETS = (
 #: of mu with lam at 400 km/h, (mu(400, 0.99) - 1) / (mu(400, 0.632) - 1) from the characteristic values of Eq. 23.
 LOW_SPEED_KMH = 100.0
 #: ``target`` of the rows that compare a design cell (v >= 150 km/h, λ > 0) with Eqs. 23-24, and of the
-#: rows that summarise those cells per variant (:mod:`vtdaf.fidelity`).
+#: rows that summarise those cells per variant (:mod:`vtdaf.stats.fidelity`).
 SURFACE_TARGET = "Eqs. 23-24 surface cell"
 SURFACE_SUMMARY = "Eqs. 23-24 surface summary"
 LAM_GROWTH = (0.632, 0.99)
@@ -202,7 +202,7 @@ def validate(base: dict, sens: dict) -> dict[str, ModelConfig]:
 
 
 def run_row(fit_row: dict, variant: str, description: str) -> dict:
-    """One row of the sensitivity table from a :func:`vtdaf.study.fit_scenario` row (least-squares
+    """One row of the sensitivity table from a :func:`vtdaf.stats.study.fit_scenario` row (least-squares
     Gumbel fit, the paper's estimator)."""
     return {"variant": variant, "description": description, "v_kmh": float(fit_row["v_kmh"]),
             "lam": float(fit_row["lam"]), "seed": int(fit_row["seed"]), "n": int(fit_row["n"]),
@@ -251,9 +251,9 @@ def summarise(table: pd.DataFrame, targets=PAPER_TARGETS) -> pd.DataFrame:
     (Eq. 15; Eq. 17 puts it at 0) and ``mu_growth_lam`` at 400 km/h, (μ(0.99) - 1) / (μ(0.632) - 1)
     against :data:`GROWTH_PAPER`.
 
-    The surface (:mod:`vtdaf.fidelity`): each cell with v >= 150 km/h and λ > 0 has Eqs. 23-24 as its
+    The surface (:mod:`vtdaf.stats.fidelity`): each cell with v >= 150 km/h and λ > 0 has Eqs. 23-24 as its
     ``paper`` value (target :data:`SURFACE_TARGET`, unless it is a characteristic point), and each variant
-    gets the rows ``surface_<quantity>`` of :func:`vtdaf.fidelity.surface_summary` (target
+    gets the rows ``surface_<quantity>`` of :func:`vtdaf.stats.fidelity.surface_summary` (target
     :data:`SURFACE_SUMMARY`; their ``n_seeds`` holds the number of cells, ``v_kmh``/``lam`` the worst cell or
     the speed of a per-speed rms).
     """
@@ -287,7 +287,7 @@ def summarise(table: pd.DataFrame, targets=PAPER_TARGETS) -> pd.DataFrame:
             rows.append(_row(variant, desc, 400.0, LAM_GROWTH[1], "mu_growth_lam", (hi[0] - 1.0) / (lo[0] - 1.0),
                              np.nan, min(lo[1], hi[1]), "Eq. 23 (mu(400, 0.99) - 1) / (mu(400, 0.632) - 1)",
                              GROWTH_PAPER))
-        # the reading judged on the surface (vtdaf.fidelity): shares, rms, worst cell, rms per speed
+        # the reading judged on the surface (vtdaf.stats.fidelity): shares, rms, worst cell, rms per speed
         for r in fidelity.surface_summary(cells).itertuples():
             rows.append(_row(variant, desc, r.v_kmh, r.lam, f"surface_{r.quantity}", r.value, np.nan, r.n_cells,
                              SURFACE_SUMMARY))

@@ -18,8 +18,8 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.sparse.linalg import LinearOperator, eigsh
 
-from .track import TrackModel
-from .vehicle import HalfCar, hertz_stiffness
+from vtdaf.model.track import TrackModel
+from vtdaf.model.vehicle import HalfCar, hertz_stiffness
 
 
 @dataclass(frozen=True)
@@ -112,7 +112,7 @@ def static_solve(system: TrackSystem, f: np.ndarray) -> np.ndarray:
 def subgrade_stress_readout(track: TrackModel, system: TrackSystem) -> np.ndarray:
     """(n_f, n_dof) matrix giving the static subgrade-surface stress [Pa] under each fastener.
 
-    sigma_i = k_s w_b(x_i) / b, with k_s and b per rail (see :mod:`vtdaf.track`).
+    sigma_i = k_s w_b(x_i) / b, with k_s and b per rail (see :mod:`vtdaf.model.track`).
     """
     r = np.zeros((track.n_dst, system.n_dof))
     r[:, system.n_rail + system.n_slab_dof:] = track.k_sub / track.base_width_m * system.base_at_fasteners
@@ -191,7 +191,7 @@ def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None
     coupling, and the largest step whose one-step map of Zhai's method has spectral radius <= 1 is found
     by bisection.  ``safety`` covers what the projection leaves out (the coupling to lower modes).
 
-    ``track_mode`` follows :mod:`vtdaf.dynamics`: 0 the whole track, 1 the rail alone on a rigid
+    ``track_mode`` follows :mod:`vtdaf.model.kernels`: 0 the whole track, 1 the rail alone on a rigid
     substructure, 2 a rigid rail (the wheels on their contacts only).
     """
     k, c, nr = system.k, system.c, system.n_rail

@@ -1,6 +1,6 @@
 """Which frequencies make the foundation stress: the model's own frequency response and the run spectra.
 
-The time model (:mod:`vtdaf.dynamics`) is linearised about the static state of a car standing on the track
+The time model (:mod:`vtdaf.model.kernels`) is linearised about the static state of a car standing on the track
 with the irregularity moving under it ("moving roughness"): the contact of paper Eqs. 2-3 becomes the
 spring ``k_H = 1.5 P_0^(1/3) / G`` and, for an irregularity ``eta_j e^(i w t)`` under wheel j,
 
@@ -9,7 +9,7 @@ spring ``k_H = 1.5 P_0^(1/3) / G`` and, for an irregularity ``eta_j e^(i w t)`` 
     p = k_H (B z - Phi q - eta)                                   linearised Eq. 2, signs of Eq. 3  (D3)
 
 with ``Phi`` the rail modes at the wheels and ``B`` picking the wheel DOFs (displacements positive
-downward, forces positive in compression, as in :mod:`vtdaf.dynamics`).  Eliminating z and q,
+downward, forces positive in compression, as in :mod:`vtdaf.model.kernels`).  Eliminating z and q,
 
     p = -(I / k_H + R_v + R_t)^(-1) eta = G_P eta                                                  (D4)
 
@@ -52,10 +52,10 @@ import scipy.fft
 from scipy.linalg import lu_factor, lu_solve, solve
 from scipy.sparse.csgraph import connected_components
 
-from .irregularity import spectrum_options
-from .params import ModelConfig
-from .simulate import KMH, SimulationError, history_columns, run_dynamic
-from .vehicle import HalfCar, hertz_stiffness, suspension_matrices, uncoupled_frequencies_hz
+from vtdaf.model.irregularity import spectrum_options
+from vtdaf.model.params import ModelConfig
+from vtdaf.model.simulate import KMH, SimulationError, history_columns, run_dynamic
+from vtdaf.model.vehicle import HalfCar, hertz_stiffness, suspension_matrices, uncoupled_frequencies_hz
 
 #: Speeds of the diagnosis [km/h] (those on the config's grid are used), and the sample whose histories
 #: give the run spectra.
@@ -104,7 +104,7 @@ class TrackDynamics:
 
     Built once per model; :meth:`solve` evaluates one frequency.  The substructure (slabs and bases) is
     condensed onto the rail modes exactly, block by block, using that the rail-slab coupling of
-    :func:`vtdaf.system.assemble` is the fastener's ``-(k_p + i w c_p) R^T Psi``.
+    :func:`vtdaf.model.system.assemble` is the fastener's ``-(k_p + i w c_p) R^T Psi``.
     """
 
     def __init__(self, track, system):
@@ -205,7 +205,7 @@ def vehicle_receptance(car: HalfCar, omega: float) -> np.ndarray:
     """Wheel receptances of the free half car (no contact) [m/N], (4, 4), Eq. (D2).
 
     Entry (k, j): displacement of wheel k per unit downward force on wheel j.  The masses are
-    :attr:`vtdaf.vehicle.HalfCar.masses`, the springs :func:`vtdaf.vehicle.suspension_matrices`.
+    :attr:`vtdaf.model.vehicle.HalfCar.masses`, the springs :func:`vtdaf.model.vehicle.suspension_matrices`.
     """
     k, c = suspension_matrices(car)
     a = k - omega * omega * np.diag(car.masses) + 1j * omega * c
@@ -278,8 +278,8 @@ def receptances(model, f_hz, x_car_m: float | None = None, *, fastener: int | No
 
     Parameters
     ----------
-    model : vtdaf.simulate.Model
-        Track, assembled system and car (:func:`vtdaf.simulate.build_model`).
+    model : vtdaf.model.simulate.Model
+        Track, assembled system and car (:func:`vtdaf.model.simulate.build_model`).
     f_hz : array_like
         Frequencies [Hz], > 0.
     x_car_m : float, optional
@@ -438,7 +438,7 @@ def sine_response(model, v_kmh: float, wavelength_m: float, amplitude_m: float =
     run length).  To first order the difference is ``Re(-i a H e^(i k (x_i - a_b)))``, with ``a_b`` the front
     bogie's offset, so the fitted amplitude divided by ``-i a`` and shifted by ``e^(i k a_b)`` is ``H(1 /
     wavelength; v)`` of Eq. (D5) up to what the frozen car of the linearisation leaves out: the motion of
-    the loads over the track (see docs of :mod:`vtdaf.diagnosis`).
+    the loads over the track (see docs of :mod:`vtdaf.model.diagnosis`).
 
     Why not the per-fastener peaks: the peak of a passage is the maximum over an instant that moves with
     the irregularity; near the foundation resonance the smooth passage itself rings, and the maximum
@@ -504,12 +504,12 @@ SPECTRA_UNITS = {"v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "sig
 
 
 def history_spectra(history: pd.DataFrame, f_max_hz: float = F_MAX_HZ) -> pd.DataFrame:
-    """Spectra of one run's monitored history table (:func:`vtdaf.scenario.history_table`), up to
+    """Spectra of one run's monitored history table (:func:`vtdaf.model.scenario.history_table`), up to
     ``f_max_hz`` [Hz]: signal ``subgrade_stress``, the amplitude spectrum of the subgrade stress under the
     first monitored fastener (``fastener``; one passage, so one FFT of the whole record), and signal
     ``wheel1_force``, the Welch spectrum of the leading wheel's force (a stationary record).  One row per
     signal and frequency; each signal's amplitude in its own column (the other NaN)."""
-    from .workflow_support import monitored_fasteners
+    from vtdaf.workflow_support import monitored_fasteners
 
     mon = monitored_fasteners(history)
     if not mon:
@@ -536,7 +536,7 @@ def history_spectra(history: pd.DataFrame, f_max_hz: float = F_MAX_HZ) -> pd.Dat
 def irregularity_band_m(ir) -> tuple[float, float]:
     """(shortest, longest) wavelength [m] of a config's ``irregularity`` section; ``wavelength_min_m = 0``
     (Table 3's last segment open) is the shortest wavelength the sampling carries (the band the runs'
-    profiles are generated with, :func:`vtdaf.irregularity.spectrum_options`)."""
+    profiles are generated with, :func:`vtdaf.model.irregularity.spectrum_options`)."""
     opts = spectrum_options(ir)
     return opts["wavelength_min_m"], opts["wavelength_max_m"]
 
@@ -560,7 +560,7 @@ def characteristic_frequencies(model, rec: Receptances, speeds_kmh, band_m: tupl
                                track_dynamics: TrackDynamics | None = None) -> pd.DataFrame:
     """Natural, passing and band-edge frequencies [Hz] (``v_kmh`` NaN where the speed does not enter).
 
-    * vehicle: the car body and bogie modes of :func:`vtdaf.vehicle.uncoupled_frequencies_hz`;
+    * vehicle: the car body and bogie modes of :func:`vtdaf.model.vehicle.uncoupled_frequencies_hz`;
     * ``wheelset_on_track``: the peak of |G_P| of the leading wheel for its own irregularity (P2);
     * ``foundation``: the peak of the subgrade stress per unit rail force, no car (track on subgrade);
     * passing: v / l_s (fasteners), v / slab pitch, v / base pitch, v / (2 L_t) (the wheelbase);

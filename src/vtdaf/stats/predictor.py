@@ -30,7 +30,7 @@ from functools import lru_cache
 import numpy as np
 from scipy import optimize
 
-from vtdaf.extremes import gumbel_cdf, gumbel_ppf
+from vtdaf.stats.extremes import gumbel_cdf, gumbel_ppf
 
 __all__ = [
     "EQ13_BOUNDARY",
@@ -492,7 +492,7 @@ def conditional_cdf(phi_value, v, a=0.0, b=1.0, coef: PredictorCoefficients | No
     Gauss–Legendre quadrature, which is smooth and monotone in φ (handy for root finding).
     The integrand is bounded everywhere: the exponential of Eq. 21 is finite at λ = 1, and where
     β → 0 near λ = 0 the Gumbel CDF tends to a step at μ, handled by
-    :func:`vtdaf.extremes.gumbel_cdf`.
+    :func:`vtdaf.stats.extremes.gumbel_cdf`.
 
     Parameters
     ----------

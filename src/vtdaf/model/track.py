@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import eigh
 
-from .params import ModelConfig
+from vtdaf.model.params import ModelConfig
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)  # exact for degree-7 polynomials (cubic x cubic)
 
@@ -144,7 +144,7 @@ def sine_overlap(modes: SineModes, lo, hi) -> np.ndarray:
 def characteristic_length_m(ei: float, k: float) -> float:
     """Characteristic length (4 EI / k)^(1/4) [m] of a beam of EI [N m^2] on a Winkler bed k [N/m^2]
     (paper Eq. 10: 1 / xi); the deflection under a point load decays as exp(-x / l) cos(x / l)."""
-    from .analytical import winkler_xi
+    from vtdaf.model.analytical import winkler_xi
 
     return 1.0 / winkler_xi(k, ei)
 

@@ -27,7 +27,7 @@ Bootstrap conventions
 * With few seeds the seed bootstrap is coarse: N seeds give only C(2N−1, N) distinct resamples
   (3 for N = 2, 10 for N = 3), and a percentile interval from them is at best a rough guide.
 * Estimator: the same least-squares Gumbel fit as the point estimate
-  (:func:`vtdaf.extremes.fit_gumbel_lsq`), not a faster MLE or moment proxy, so that interval and
+  (:func:`vtdaf.stats.extremes.fit_gumbel_lsq`), not a faster MLE or moment proxy, so that interval and
   estimate describe the same statistic. A fit costs ≈ 2.5 ms (n ≈ 640, and barely more for pooled
   samples), so 200 resamples of the paper's 132 scenarios cost about a minute; in the seed
   bootstrap resamples that draw the same multiset of seeds give the same fit and are fitted once.
@@ -43,7 +43,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from vtdaf import extremes
+from vtdaf.stats import extremes
 
 __all__ = [
     "N_BOOT",
@@ -121,7 +121,7 @@ def pooled_fits(dafs) -> tuple[pd.DataFrame, dict]:
     Parameters
     ----------
     dafs : list of DataFrame
-        DAF tables (:func:`vtdaf.scenario.daf_table`): ``v_kmh`` [km h⁻¹], ``lam`` [-], ``seed`` [-],
+        DAF tables (:func:`vtdaf.model.scenario.daf_table`): ``v_kmh`` [km h⁻¹], ``lam`` [-], ``seed`` [-],
         ``daf`` [-]; any number of scenarios each.
 
     Returns
@@ -133,7 +133,7 @@ def pooled_fits(dafs) -> tuple[pd.DataFrame, dict]:
     Raises
     ------
     ValueError
-        For missing columns, a scenario given twice, or a sample :func:`~vtdaf.extremes.fit_gumbel_lsq`
+        For missing columns, a scenario given twice, or a sample :func:`~vtdaf.stats.extremes.fit_gumbel_lsq`
         rejects.
     """
     df = _concat_dafs(dafs)
@@ -156,7 +156,7 @@ def seed_spread(fits: pd.DataFrame) -> tuple[pd.DataFrame, dict]:
     Parameters
     ----------
     fits : DataFrame
-        The combined fit table (:func:`vtdaf.study.combine_fits`): ``v_kmh``, ``lam``, ``seed``,
+        The combined fit table (:func:`vtdaf.stats.study.combine_fits`): ``v_kmh``, ``lam``, ``seed``,
         ``gumbel_lsq_mu``, ``gumbel_lsq_beta``.
 
     Returns
@@ -164,7 +164,7 @@ def seed_spread(fits: pd.DataFrame) -> tuple[pd.DataFrame, dict]:
     (DataFrame, dict)
         One row per (v, λ), sorted: ``n_seeds`` and, for p in (mu, beta), ``p_seed_mean``,
         ``p_seed_sd`` (ddof = 1; NaN for one seed), ``p_seed_min``, ``p_seed_max``, ``p_seed_sem``
-        (s.d./√n_seeds, the standard error of the seed mean that :func:`vtdaf.study.parameter_grid`
+        (s.d./√n_seeds, the standard error of the seed mean that :func:`vtdaf.stats.study.parameter_grid`
         reports as μ, β); units :data:`SPREAD_UNITS`.
     """
     missing = [c for c in ("v_kmh", "lam", "seed", "gumbel_lsq_mu", "gumbel_lsq_beta") if c not in fits.columns]
@@ -299,7 +299,7 @@ def scatter_table(dafs, fits: pd.DataFrame, n_boot: int = N_BOOT, level: float =
     dafs : list of DataFrame
         Every scenario's DAF table.
     fits : DataFrame
-        The combined per-seed fit table of the same scenarios (:func:`vtdaf.study.combine_fits`).
+        The combined per-seed fit table of the same scenarios (:func:`vtdaf.stats.study.combine_fits`).
     n_boot, level, rng_seed, block_size
         As for :func:`bootstrap_intervals`.
 

@@ -184,7 +184,7 @@ SPEC: dict[str, dict[str, Param]] = {
                             minimum=2, kind=int),
         "fe_element_length_m": _pos(0.1, "m", "Element length of the beam FE mesh that yields slab and base modes"),
         # One continuous base (track.base_continuity = continuous) is one body over the whole track: sine
-        # modes of a simply supported beam, like the rail, carry it on any length (vtdaf.track.SineModes);
+        # modes of a simply supported beam, like the rail, carry it on any length (vtdaf.model.track.SineModes);
         # free-free FE modes (solver.base_modes of them over the whole track) need hundreds of modes on the
         # paper's 306 m track and serve as the reference on short test tracks.
         "continuous_base_shapes": Param("sine", "-", "Mode shapes of a continuous base: sine modes of a beam "
@@ -219,7 +219,7 @@ SPEC: dict[str, dict[str, Param]] = {
                                 "DAF samples are taken"),
     },
     "inspection": {
-        # Paper Sec. 4.1 / Table 7 (vtdaf.management): which statistic of generated samples is set equal to a
+        # Paper Sec. 4.1 / Table 7 (vtdaf.inspection.management): which statistic of generated samples is set equal to a
         # management value is not stated; these keys define ours, the same for every measure and row.
         "statistic": Param("mean_peak", "-", "Statistic of the samples' peak |measure| set equal to a management "
                            "value", choices=("mean_peak", "median_peak"), kind=str),
@@ -447,7 +447,7 @@ def reading_summary(cfg: ModelConfig) -> str:
     """One line saying which reading of the paper ``cfg`` is: the irregularity band it generates, then
     either "default reading" or every reading key (:data:`READING_KEYS`) that differs from its default,
     e.g. ``band 2-200 m; irregularity.wavelength_min_m=2.0 (default 0.0)``."""
-    from .irregularity import shortest_wavelength
+    from vtdaf.model.irregularity import shortest_wavelength
 
     ir = cfg.irregularity
     short = shortest_wavelength(ir.wavelength_min_m, ir.dx_m)

@@ -10,11 +10,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import dynamics as dyn
-from .params import ModelConfig
-from .system import TrackSystem, assemble, rail_load_vector, stable_time_step, static_solve, stress_influence_lines
-from .track import TrackModel, build_track
-from .vehicle import HalfCar, half_car, static_state
+from vtdaf.model import kernels as dyn
+from vtdaf.model.params import ModelConfig
+from vtdaf.model.system import TrackSystem, assemble, rail_load_vector, stable_time_step, static_solve, stress_influence_lines
+from vtdaf.model.track import TrackModel, build_track
+from vtdaf.model.vehicle import HalfCar, half_car, static_state
 
 KMH = 1.0 / 3.6
 
@@ -270,7 +270,7 @@ def quasi_static_reference(model: Model, grid_dx_m: float | None = None) -> Quas
 
     In the limit v -> 0 the half car is statically determinate, so every wheel carries its static load
     whatever the irregularity (inertia vanishes); the stress is then a superposition of influence lines
-    (:func:`vtdaf.system.stress_influence_lines`) for car positions every ``grid_dx_m`` along the run.  The
+    (:func:`vtdaf.model.system.stress_influence_lines`) for car positions every ``grid_dx_m`` along the run.  The
     same window and front/rear split as the dynamic kernel are applied, so the two compare one to one.
     """
     t0 = time.perf_counter()

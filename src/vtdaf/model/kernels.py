@@ -1,6 +1,6 @@
 """Time-stepping kernels of the vehicle-track coupled model (numba, arrays in, preallocated arrays out).
 
-Nothing here reads files, prints or allocates per step.  :mod:`vtdaf.simulate` prepares the arrays,
+Nothing here reads files, prints or allocates per step.  :mod:`vtdaf.model.simulate` prepares the arrays,
 checks the time step and turns the outputs into tables.
 
 Sign convention: vertical displacements positive downward (as in [Zhai2020]), forces positive in

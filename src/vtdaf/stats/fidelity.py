@@ -5,7 +5,7 @@ predictor is within 6 % of them (its Table 8).  A reading of the paper is judged
 with v >= 150 km/h and λ > 0, not on one point: the share of cells whose μ is within 3 % and whose β is
 within 15 % of Eqs. 23-24, the rms of the relative differences, the worst cell, and the dynamic part
 μ - 1 against Eq. 23's where that is at least 0.04 (below it the relative error of a small difference
-says little).  :mod:`vtdaf.study` puts these rows in the paper comparison, :mod:`vtdaf.sensitivity` in the
+says little).  :mod:`vtdaf.stats.study` puts these rows in the paper comparison, :mod:`vtdaf.stats.sensitivity` in the
 summary of every reading.
 
 Pure table functions: no numba, no matplotlib.
@@ -15,10 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-
-from . import predictor as pr
-
-#: Cells of the surface: v >= V_MIN_KMH and λ > 0 (paper Secs. 4.2-4.3: the speeds with a dynamic zone).
+  #: Cells of the surface: v >= V_MIN_KMH and λ > 0 (paper Secs. 4.2-4.3: the speeds with a dynamic zone).
+from vtdaf.stats import predictor as pr
 V_MIN_KMH = 150.0
 #: The goals of a reading (issue "Fidelity over the whole speed range"): |μ/μ_paper - 1| <= MU_TOL,
 #: |β/β_paper - 1| <= BETA_TOL, and |(μ - 1)/(μ_paper - 1) - 1| <= DYN_TOL where μ_paper - 1 >= DYN_MIN.
@@ -109,7 +107,7 @@ def surface_summary(cells: pd.DataFrame) -> pd.DataFrame:
 
 
 def comparison_rows(cells: pd.DataFrame, summary: pd.DataFrame) -> list[dict]:
-    """Rows of the paper comparison (:func:`vtdaf.study.paper_comparison`'s ``extra_rows``): μ and β of
+    """Rows of the paper comparison (:func:`vtdaf.stats.study.paper_comparison`'s ``extra_rows``): μ and β of
     every surface cell against Eqs. 23-24, then the summary rows (``paper`` NaN: they are measures of the
     match, not numbers the paper prints)."""
     rows = []

@@ -19,7 +19,7 @@ Conventions (choices the paper leaves open)
   I_μv = 0 there), so the ratios are noise over noise.
 * Eq. 17/18 fits with the paper's breakpoints use independent segments (the form as printed);
   the extra rows with fitted breakpoints use continuous segments, for which the breakpoint
-  search is well posed (see :func:`vtdaf.predictor.fit_piecewise_linear`).
+  search is well posed (see :func:`vtdaf.stats.predictor.fit_piecewise_linear`).
 
 No plotting and no I/O here.
 """
@@ -31,8 +31,8 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from vtdaf import extremes
-from vtdaf import predictor as pr
+from vtdaf.stats import extremes
+from vtdaf.stats import predictor as pr
 
 __all__ = [
     "PAPER_VALUES",
@@ -177,7 +177,7 @@ def fit_scenario(daf: pd.DataFrame) -> tuple[pd.DataFrame, dict]:
     Parameters
     ----------
     daf : DataFrame
-        The DAF table of one scenario (:func:`vtdaf.scenario.daf_table`): key columns
+        The DAF table of one scenario (:func:`vtdaf.model.scenario.daf_table`): key columns
         ``v_kmh`` [km h⁻¹], ``lam`` [-], ``seed`` [-] with a single value each, and ``daf`` [-]
         (paper Eq. 11).
 
@@ -681,7 +681,7 @@ def _lookup(df: pd.DataFrame, **conds) -> float:
 
 
 def table7_comparison_rows(table7: pd.DataFrame) -> list[dict]:
-    """Paper-comparison rows of Table 7 (:func:`vtdaf.management.table7`): the λ of each management value."""
+    """Paper-comparison rows of Table 7 (:func:`vtdaf.inspection.management.table7`): the λ of each management value."""
     return [{"quantity": f"lambda of a management value ({r.level})", "where": f"Table 7 {r.measure} = {r.value_mm:g} mm",
              "unit": "-", "paper": float(r.lam_paper), "ours": float(r.lam)} for r in table7.itertuples()]
 

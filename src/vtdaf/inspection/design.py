@@ -4,13 +4,13 @@ This is what ``vtdaf predict`` computes.  It takes
 
 * a speed or several [km/h];
 * a track quality: a point λ (Eq. 25), an interval [a, b) of λ (Eq. 27; [0, 1) is the total probability
-  of Eq. 26), or a management value of Table 7 that :mod:`vtdaf.management` turns into λ;
+  of Eq. 26), or a management value of Table 7 that :mod:`vtdaf.inspection.management` turns into λ;
 * a non-exceedance probability p;
 * predictor coefficients: the paper's printed ones, or a fit written by the workflow
   (``results/tables/predictor_coefficients.parquet``, or any file of that form, or its JSON).
 
 and returns one record per speed.  Speeds outside the range the coefficients were fitted on, or close to the
-track's critical speed (:mod:`vtdaf.critical_speed`), come back with warnings for the caller to show.
+track's critical speed (:mod:`vtdaf.model.critical_speed`), come back with warnings for the caller to show.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import predictor as pr
-from .critical_speed import WARNING_FRACTION, TrackCriticalSpeed
+from vtdaf.stats import predictor as pr
+from vtdaf.model.critical_speed import WARNING_FRACTION, TrackCriticalSpeed
 
 #: Where the workflow writes the coefficients it fits (rule ``normalisation``), within its results directory.
 FITTED_COEFFICIENTS = "tables/predictor_coefficients.parquet"
@@ -61,8 +61,8 @@ def load_coefficients(choice: str | None, results: str | Path = "results") -> Co
         except (json.JSONDecodeError, TypeError) as exc:
             raise ValueError(f"--coefficients: {path} is not a JSON object of coefficients: {exc}") from None
     else:
-        from .io import TableError, read_table
-        from .workflow_support import coefficients_from_table
+        from vtdaf.io import TableError, read_table
+        from vtdaf.workflow_support import coefficients_from_table
 
         try:
             values = coefficients_from_table(read_table(path, kind="predictor_coefficients"))

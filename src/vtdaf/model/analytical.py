@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import ModelConfig
+from vtdaf.model.params import ModelConfig
 
 
 def winkler_xi(k_N_m2: float, ei_N_m2: float) -> float:
@@ -45,7 +45,7 @@ def laminated_beam_stress(x_m, loads_N, load_x_m, k_N_m2: float, ei_N_m2: float,
 def laminated_track_properties(cfg: ModelConfig) -> dict:
     """Whole-track k, EI and b of Eq. 9 for a configuration: subgrade stiffness per metre of track, slab and
     base bending stiffnesses added (a laminated beam without composite action), base width."""
-    from .track import per_rail_beams
+    from vtdaf.model.track import per_rail_beams
 
     beams = per_rail_beams(cfg)  # the one-rail model carries half of each: the whole track is twice that
     return {"k_N_m2": 2.0 * cfg.subgrade.stiffness_N_m2 * beams.layer_factor,

@@ -11,10 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from . import extremes
-from .irregularity import generate_profile, spectrum_options
-from .params import ModelConfig
-from .simulate import DynamicRun, Model, QuasiStatic, history_columns, quasi_static_reference, run_dynamic
+from vtdaf.stats import extremes
+from vtdaf.model.irregularity import generate_profile, spectrum_options
+from vtdaf.model.params import ModelConfig
+from vtdaf.model.simulate import DynamicRun, Model, QuasiStatic, history_columns, quasi_static_reference, run_dynamic
 
 
 def scenario_id(v_kmh: float, lam: float, seed: int) -> str:

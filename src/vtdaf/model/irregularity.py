@@ -269,7 +269,7 @@ def psd(
 
 def _check_band(wavelength_min_m, wavelength_max_m):
     """A wavelength band [m], both ends finite and > 0, min < max; returned as floats (also used by
-    :mod:`vtdaf.track_quality`)."""
+    :mod:`vtdaf.inspection.track_quality`)."""
     for name, value in (("wavelength_min_m", wavelength_min_m),
                         ("wavelength_max_m", wavelength_max_m)):
         if not (_is_real(value) and math.isfinite(value) and value > 0):

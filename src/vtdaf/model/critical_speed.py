@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .params import ModelConfig
+from vtdaf.model.params import ModelConfig
 
 #: Fraction of the critical speed above which a design speed is flagged [-] (see the module docstring).
 WARNING_FRACTION = 0.7
@@ -74,7 +74,7 @@ class TrackCriticalSpeed:
 
 def track_critical_speed(cfg: ModelConfig) -> TrackCriticalSpeed:
     """Critical speeds of the configured track (per rail, as the model carries it)."""
-    from .track import per_rail_beams
+    from vtdaf.model.track import per_rail_beams
 
     beams = per_rail_beams(cfg)
     r = cfg.rail

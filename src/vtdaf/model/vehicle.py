@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import GRAVITY_M_S2, ModelConfig
+from vtdaf.model.params import GRAVITY_M_S2, ModelConfig
 
 # Order of the vehicle DOFs in the kernels.
 DOF_NAMES = ("car_bounce", "car_pitch", "bogie1_bounce", "bogie1_pitch", "bogie2_bounce", "bogie2_pitch",

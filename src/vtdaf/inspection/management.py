@@ -1,8 +1,8 @@
 """λ of a track's management values: paper Sec. 4.1 and Table 7.
 
 A line's inspection limits are peaks of a measure of the vertical profile (a 10 m mid-chord offset of 4 mm,
-a band-pass amplitude class; :mod:`vtdaf.track_quality`).  Their λ is the track-spectrum cumulative
-probability at which samples of the irregularity generated at λ (:func:`vtdaf.irregularity.generate_profile`)
+a band-pass amplitude class; :mod:`vtdaf.inspection.track_quality`).  Their λ is the track-spectrum cumulative
+probability at which samples of the irregularity generated at λ (:func:`vtdaf.model.irregularity.generate_profile`)
 reach the management value; the paper finds it by bisection over λ, and so does :func:`management_lambda`.
 
 The paper does not say which statistic of a sample is set equal to the management value.  vtdaf takes, for
@@ -33,14 +33,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import track_quality as tq
-from .irregularity import generate_profile, spectrum_options
-from .params import ModelConfig
+from vtdaf.inspection import track_quality as tq
+from vtdaf.model.irregularity import generate_profile, spectrum_options
+from vtdaf.model.params import ModelConfig
 
 #: λ = 1 − 1/e, where the spectrum equals the mean spectrum (lambda_scale = 1) [-].
 LAM_MID = 1.0 - math.exp(-1.0)
 
-#: Paper Table 7: (measure of vtdaf.track_quality, method as printed, management level, value [mm], λ [-]).
+#: Paper Table 7: (measure of vtdaf.inspection.track_quality, method as printed, management level, value [mm], λ [-]).
 #: The last MCO row prints "~1.000"; Sec. 4.1 gives it as 0.999996, used here.
 PAPER_TABLE7 = (
     ("mco10", "MCO method (10 m)", "Works acceptance", 2.0, 0.5563),
@@ -204,7 +204,7 @@ def lambda_of_management_value(name: str, value_mm: float, cfg: ModelConfig, res
     reference = None
     source = "computed now"
     if path.exists():
-        from .io import read_metadata, read_table
+        from vtdaf.io import read_metadata, read_table
 
         if read_metadata(path).get("config_hash") == cfg.config_hash():
             df = read_table(path, kind="table7_management")

@@ -6,7 +6,7 @@ checks "5 m/30 m" and "150 m/300 m" of ballastless track (MCR, static inspection
 band-pass filtered profile in the bands 1.5-42 m and 1.5-120 m that track inspection cars
 report. This module computes each of them from a uniformly sampled profile, gives each one's
 transfer function ``|H(n)|`` so that its variance follows from a PSD,
-``σ² = ∫ S(n) |H(n)|² dn`` (one-sided ``S``, see :mod:`vtdaf.irregularity`), and offers one
+``σ² = ∫ S(n) |H(n)|² dn`` (one-sided ``S``, see :mod:`vtdaf.model.irregularity`), and offers one
 dispatch by name (:data:`MEASURES`, :func:`measure`, :func:`peak`,
 :func:`measure_std_from_psd`).
 
@@ -14,7 +14,7 @@ Conventions
 -----------
 * ``n`` is spatial frequency [1/m]; wavelength is ``Λ = 1/n`` [m].
 * Every measure is linear in the profile, so it comes out in the unit the profile goes in. The
-  project's profiles are in metres (:func:`vtdaf.irregularity.generate_profile`), so every
+  project's profiles are in metres (:func:`vtdaf.model.irregularity.generate_profile`), so every
   measure here is in metres too; Table 7's management values are in mm (multiply by 1e3).
 * Positions are measured from the profile's first sample, ``x_i = i * dx``.
 * Chord lengths and point spacings must be whole multiples of ``dx`` so that chord ends and
@@ -30,7 +30,7 @@ import numpy as np
 from scipy import signal
 
 # The profile generator's own checks of a real number and of a wavelength band, with the same messages.
-from .irregularity import _check_band, _is_real
+from vtdaf.model.irregularity import _check_band, _is_real
 
 __all__ = [
     "MEASURES",
@@ -638,7 +638,7 @@ def measure_std_from_psd(name, psd_function, n_min, n_max, *, points=(), dx=None
     on panels whose edges are 2000 log-spaced points, enough linear ones to give >= 16 panels
     per oscillation of ``|H|²`` (period ``1/L`` for the measure's longest length ``L``), the
     band edges of a band-pass, and ``points``; put the kinks of ``S`` (e.g.
-    :data:`vtdaf.irregularity.TABLE3_BREAKPOINTS`) in ``points``.
+    :data:`vtdaf.model.irregularity.TABLE3_BREAKPOINTS`) in ``points``.
 
     Parameters
     ----------
