@@ -71,6 +71,7 @@ contact:
   hertz_G_m_N23: 5.0e-08   # Hertz constant G, used only when hertz_formula is 'value'
 
 irregularity:
+  spectrum: table3   # Mean irregularity spectrum by name (vtdaf.model.spectra; table3: paper Table 3, TB/T 3352) (one of: table3)
   psd_sided: one   # Table 3 PSD read as one-sided (TB/T 3352 convention) or two-sided (one of: one, two)
   psd_unit: mm2   # Unit of Table 3's PSD values: mm^2/(1/m) (TB/T 3352) or m^2/(1/m) (one of: mm2, m2)
   wavelength_min_m: 0.0   # Shortest irregularity wavelength; 0: Table 3's last segment open, down to the 4 samples per wavelength the sampling carries (0.1 m) [the text gives 2 m for its Fig. 3: overlays/band_2_200m.yaml]

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import figures
+from vtdaf import figures, paper
 from vtdaf.stats import predictor as pr
 from vtdaf.stats import study
 
@@ -81,8 +81,8 @@ def test_fig6_fig7(tmp_path):
 
 
 def test_fig8_to_fig12(tmp_path, grid):
-    _check(figures.fig8_9_contours(grid, "mu", pr.EQ13_BOUNDARY, tmp_path / "f8.png"))
-    _check(figures.fig8_9_contours(grid, "beta", pr.EQ14_BOUNDARY, tmp_path / "f9.png"))
+    _check(figures.fig8_9_contours(grid, "mu", paper.EQ13_BOUNDARY, tmp_path / "f8.png"))
+    _check(figures.fig8_9_contours(grid, "beta", paper.EQ14_BOUNDARY, tmp_path / "f9.png"))
     with pytest.raises(ValueError, match="which"):
         figures.fig8_9_contours(grid, "sigma", None, tmp_path / "bad.png")
     idx, *_ = study.normalisation(grid)

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import io
+from vtdaf import io, paper
 from vtdaf.inspection import management as mg
 from vtdaf.inspection import track_quality as tq
 from vtdaf.model.params import from_dict
@@ -16,11 +16,11 @@ SMALL = from_dict({"inspection": {"samples": 3, "sample_length_m": 400.0}})
 
 
 def test_paper_rows_name_known_measures_and_behave_as_sqrt_log():
-    assert len(mg.PAPER_TABLE7) == 10
-    for name, _, _, value, lam in mg.PAPER_TABLE7:
+    assert len(paper.TABLE7) == 10
+    for name, _, _, value, lam in paper.TABLE7:
         assert name in tq.MEASURES and value > 0 and 0 < lam < 1
     # The paper's own MCO rows: value / sqrt(-ln(1 - lam)) is nearly constant (2.22 ... 2.31 mm).
-    c = [v / math.sqrt(-math.log1p(-lam)) for n, _, _, v, lam in mg.PAPER_TABLE7 if n == "mco10"]
+    c = [v / math.sqrt(-math.log1p(-lam)) for n, _, _, v, lam in paper.TABLE7 if n == "mco10"]
     assert max(c) / min(c) < 1.05
 
 
@@ -81,7 +81,7 @@ def test_errors_name_the_value():
 
 
 def test_table7_columns_and_differences():
-    rows = mg.PAPER_TABLE7[:2] + mg.PAPER_TABLE7[6:7] + (("mco10", "MCO", "beyond", 1e3, 0.999996),)
+    rows = paper.TABLE7[:2] + paper.TABLE7[6:7] + (("mco10", "MCO", "beyond", 1e3, 0.999996),)
     df, units = mg.table7(SMALL, rows=rows)
     assert list(df["measure"]) == ["mco10", "mco10", "bp1.5_42", "mco10"]
     assert list(df["reached"]) == [True, True, True, False] and df["lam"].iloc[3] == 1.0
@@ -97,11 +97,11 @@ def test_table7_columns_and_differences():
 def test_predict_lookup_uses_the_table_only_for_the_same_config(tmp_path):
     cfg = SMALL
     df = pd.DataFrame({"measure": ["mco10"], "statistic_at_lam_mid_mm": [2.0]})
-    io.write_table(df, tmp_path / mg.TABLE7_FILE, kind="table7_management",
+    io.write_table(df, tmp_path / "table7.parquet", kind="table7_management",
                    units={"measure": "-", "statistic_at_lam_mid_mm": "mm"}, config_hash=cfg.config_hash())
-    got = mg.lambda_of_management_value("mco10", 2.0, cfg, results=str(tmp_path))
+    got = mg.lambda_of_management_value("mco10", 2.0, cfg, tmp_path / "table7.parquet")
     assert got.lam == pytest.approx(mg.LAM_MID) and "from" in got.source
     other = from_dict({"inspection": {"samples": 2, "sample_length_m": 400.0}})
-    got2 = mg.lambda_of_management_value("mco10", 2.0, other, results=str(tmp_path))
+    got2 = mg.lambda_of_management_value("mco10", 2.0, other, tmp_path / "table7.parquet")
     assert "another configuration" in got2.source
     assert got2.reference_mm == pytest.approx(mg.statistic_mm(other, "mco10", mg.LAM_MID), rel=1e-12)

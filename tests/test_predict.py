@@ -9,7 +9,6 @@ import pytest
 from vtdaf import io
 from vtdaf.inspection import management as mg
 from vtdaf.stats import predictor as pr
-from vtdaf import workflow_support as ws
 from vtdaf.model.params import from_dict
 
 PAPER = pr.PredictorCoefficients.paper()
@@ -68,7 +67,7 @@ def test_coefficients_default_file_and_missing(tmp_path):
     # A fit of this workflow's form, as the default path and as a named file (Parquet and JSON).
     coef = pr.PredictorCoefficients(mu_char_high=1.5, mu_char_mid=1.25, beta_char_mid=0.13)
     path = tmp_path / "results" / "tables" / "predictor_coefficients.parquet"
-    io.write_table(ws.coefficients_table(coef), path, kind="predictor_coefficients", units=ws.COEFFICIENT_UNITS)
+    io.write_table(coef.to_table(), path, kind="predictor_coefficients", units=pr.COEFFICIENT_UNITS)
     (json_path := tmp_path / "c.json").write_text(json.dumps(coef.to_dict()))
     expected = float(pr.phi(350.0, 0.9, 0.95, coef))
     for extra in ([], ["--coefficients", str(path)], ["--coefficients", str(json_path)]):

@@ -6,6 +6,8 @@ import math
 import numpy as np
 import pytest
 
+from vtdaf import paper
+from vtdaf.stats import fitting
 from vtdaf.stats import predictor as pr
 from vtdaf.stats.extremes import gumbel_cdf, gumbel_ppf
 
@@ -86,7 +88,7 @@ def test_fit_piecewise_linear_eq17_form():
     rng = np.random.default_rng(1)
     v = np.repeat(V_GRID, 12)
     truth = pr.piecewise_linear(v, PAPER.mu_v_breakpoints, PAPER.mu_v_slopes, PAPER.mu_v_intercepts)
-    fit = pr.fit_piecewise_linear(v, truth + rng.normal(0, 0.005, v.size), (100, 300), "zero")
+    fit = fitting.fit_piecewise_linear(v, truth + rng.normal(0, 0.005, v.size), (100, 300), "zero")
     assert fit.slopes[0] == 0.0 and fit.intercepts[0] == 0.0
     np.testing.assert_allclose(fit.slopes[1:], PAPER.mu_v_slopes[1:], atol=1e-4)
     np.testing.assert_allclose(fit.intercepts[1:], PAPER.mu_v_intercepts[1:], atol=0.02)
@@ -94,15 +96,15 @@ def test_fit_piecewise_linear_eq17_form():
     np.testing.assert_allclose(fit(V_GRID), pr.piecewise_linear(V_GRID, (100, 300), PAPER.mu_v_slopes,
                                                                  PAPER.mu_v_intercepts), atol=0.01)
     # noise-free data are recovered exactly, continuous or not, and the breakpoints are found
-    exact = pr.fit_piecewise_linear(v, truth, (100, 300), "zero", continuous=True)
+    exact = fitting.fit_piecewise_linear(v, truth, (100, 300), "zero", continuous=True)
     np.testing.assert_allclose(exact.slopes, PAPER.mu_v_slopes, atol=1e-12)
     np.testing.assert_allclose(exact.intercepts, PAPER.mu_v_intercepts, atol=1e-10)
     # Searching breakpoints needs continuity: with independent segments the speed at a kink lies
     # on both lines, so a breakpoint one data speed earlier (250 km/h) fits as well.
-    found = pr.fit_piecewise_linear(v, truth + rng.normal(0, 0.005, v.size), 2, "zero", continuous=True,
+    found = fitting.fit_piecewise_linear(v, truth + rng.normal(0, 0.005, v.size), 2, "zero", continuous=True,
                                     optimise_breakpoints=True)
     assert found.breakpoints == (100.0, 300.0)
-    free = pr.fit_piecewise_linear(v, truth, 2, "zero", optimise_breakpoints=True)
+    free = fitting.fit_piecewise_linear(v, truth, 2, "zero", optimise_breakpoints=True)
     assert free.sse == pytest.approx(0.0, abs=1e-20)
 
 
@@ -112,14 +114,14 @@ def test_fit_piecewise_linear_eq18_form():
     c = PAPER
     truth = pr.piecewise_linear(v, c.beta_v_breakpoints, c.beta_v_slopes, c.beta_v_intercepts)
     noisy = truth + rng.normal(0, 0.005, v.size)
-    fit = pr.fit_piecewise_linear(v, noisy, (100, 350), "through_origin")
+    fit = fitting.fit_piecewise_linear(v, noisy, (100, 350), "through_origin")
     assert fit.intercepts[0] == 0.0
     np.testing.assert_allclose(fit.slopes, c.beta_v_slopes, atol=1.5e-4)
     np.testing.assert_allclose(fit.intercepts[1:], c.beta_v_intercepts[1:], atol=0.03)
     assert fit.r2 > 0.999
-    free = pr.fit_piecewise_linear(v, noisy, (100, 350), "free")
+    free = fitting.fit_piecewise_linear(v, noisy, (100, 350), "free")
     assert free.sse <= fit.sse
-    found = pr.fit_piecewise_linear(v, noisy, (150, 300), "through_origin", continuous=True,
+    found = fitting.fit_piecewise_linear(v, noisy, (150, 300), "through_origin", continuous=True,
                                     optimise_breakpoints=True)
     assert found.breakpoints == (100.0, 350.0)
 
@@ -127,23 +129,23 @@ def test_fit_piecewise_linear_eq18_form():
 def test_fit_piecewise_linear_errors():
     v = np.array([50.0, 100, 200, 300, 400, 500])
     with pytest.raises(ValueError, match="first_segment"):
-        pr.fit_piecewise_linear(v, v / 400, (100, 300), "origin")
+        fitting.fit_piecewise_linear(v, v / 400, (100, 300), "origin")
     with pytest.raises(ValueError, match="too few distinct speeds"):
-        pr.fit_piecewise_linear(v, v / 400, (100, 450), "zero")  # (450, 500] holds one speed
+        fitting.fit_piecewise_linear(v, v / 400, (100, 450), "zero")  # (450, 500] holds one speed
     with pytest.raises(ValueError, match="same length"):
-        pr.fit_piecewise_linear(v, v[:-1], (100, 300))
+        fitting.fit_piecewise_linear(v, v[:-1], (100, 300))
     with pytest.raises(ValueError, match="v must"):
-        pr.fit_piecewise_linear(-v, v, (100, 300))
+        fitting.fit_piecewise_linear(-v, v, (100, 300))
 
 
 def test_fit_linear_exponential_eq21_form():
     rng = np.random.default_rng(3)
     lam = np.tile(LAM_GRID, 10)
     truth = pr.linear_exponential(lam, 1.08, 0.003, 0.07)
-    exact = pr.fit_linear_exponential(lam, truth)
+    exact = fitting.fit_linear_exponential(lam, truth)
     assert (exact.a, exact.b, exact.c) == pytest.approx((1.08, 0.003, 0.07), rel=1e-5)
     assert exact.r2 == pytest.approx(1.0, abs=1e-12)
-    fit = pr.fit_linear_exponential(lam, truth + rng.normal(0, 0.005, lam.size))
+    fit = fitting.fit_linear_exponential(lam, truth + rng.normal(0, 0.005, lam.size))
     assert fit.a == pytest.approx(1.08, rel=0.02)
     assert fit.b == pytest.approx(0.003, rel=0.15)
     assert fit.c == pytest.approx(0.07, rel=0.05)
@@ -156,9 +158,9 @@ def test_fit_cubic_through_origin_eq22_form():
     rng = np.random.default_rng(4)
     lam = np.tile(LAM_GRID, 10)
     truth = pr.cubic_through_origin(lam, 3.91, -6.94, 5.09)
-    exact = pr.fit_cubic_through_origin(lam, truth)
+    exact = fitting.fit_cubic_through_origin(lam, truth)
     assert (exact.c1, exact.c2, exact.c3) == pytest.approx((3.91, -6.94, 5.09), rel=1e-9)
-    fit = pr.fit_cubic_through_origin(lam, truth + rng.normal(0, 0.01, lam.size))
+    fit = fitting.fit_cubic_through_origin(lam, truth + rng.normal(0, 0.01, lam.size))
     assert (fit.c1, fit.c2, fit.c3) == pytest.approx((3.91, -6.94, 5.09), abs=0.15)
     assert fit.r2 > 0.999
     np.testing.assert_allclose(fit(LAM_GRID), truth[: LAM_GRID.size], atol=0.01)
@@ -173,9 +175,9 @@ def _grid_from_boundary(a, b, c, threshold, v):
 
 def test_fit_boundary_eq13_form():
     v = np.arange(0.0, 505.0, 5.0)
-    a, b, _ = pr.EQ13_BOUNDARY
+    a, b, _ = paper.EQ13_BOUNDARY
     lam, v_b, grid = _grid_from_boundary(a, b, 0.0, 1.01, v)
-    fit = pr.fit_boundary(v, lam, grid, threshold=1.01)
+    fit = fitting.fit_boundary(v, lam, grid, threshold=1.01)
     np.testing.assert_allclose(fit.v_cross, v_b, rtol=1e-10)  # exact: the grid is linear in v
     assert (fit.a, fit.b, fit.c) == pytest.approx((47.95, 27.23, 0.0), rel=1e-6)
     assert fit.r2 == pytest.approx(1.0, abs=1e-10) and fit.n == lam.size
@@ -183,13 +185,13 @@ def test_fit_boundary_eq13_form():
 
 def test_fit_boundary_eq14_form_with_offset():
     v = np.arange(0.0, 505.0, 5.0)
-    a, b, c = pr.EQ14_BOUNDARY
+    a, b, c = paper.EQ14_BOUNDARY
     lam, v_b, grid = _grid_from_boundary(a, b, c, 0.01 + 1.0, v)
     beta_grid = grid - 1.0  # a β grid crossing 0.01
     rng = np.random.default_rng(5)
-    fit = pr.fit_boundary(v, lam, beta_grid, threshold=0.01, fit_offset=True)
+    fit = fitting.fit_boundary(v, lam, beta_grid, threshold=0.01, fit_offset=True)
     assert (fit.a, fit.b, fit.c) == pytest.approx((26.36, 29.76, 0.025), rel=1e-5)
-    noisy = pr.fit_boundary(v, lam, beta_grid * (1 + rng.normal(0, 0.003, beta_grid.shape[0]))[:, None],
+    noisy = fitting.fit_boundary(v, lam, beta_grid * (1 + rng.normal(0, 0.003, beta_grid.shape[0]))[:, None],
                             threshold=0.01, fit_offset=True)
     assert noisy.a == pytest.approx(26.36, rel=0.15)
     assert noisy.b == pytest.approx(29.76, rel=0.05)
@@ -200,12 +202,12 @@ def test_fit_boundary_skips_rows_without_crossing_and_errors():
     v = np.arange(0.0, 505.0, 5.0)
     lam, _, grid = _grid_from_boundary(47.95, 27.23, 0.0, 1.01, v)
     grid = np.vstack([grid, np.ones(v.size), np.full(v.size, 1.5)])
-    fit = pr.fit_boundary(v, np.append(lam, [0.0, 0.995]), grid, threshold=1.01)
+    fit = fitting.fit_boundary(v, np.append(lam, [0.0, 0.995]), grid, threshold=1.01)
     assert fit.n == lam.size
     with pytest.raises(ValueError, match="shape"):
-        pr.fit_boundary(v, lam, grid, threshold=1.01)
+        fitting.fit_boundary(v, lam, grid, threshold=1.01)
     with pytest.raises(ValueError, match="cross"):
-        pr.fit_boundary(v, [0.0, 0.1, 0.2], np.ones((3, v.size)), threshold=1.01)
+        fitting.fit_boundary(v, [0.0, 0.1, 0.2], np.ones((3, v.size)), threshold=1.01)
 
 
 # =========================================================================== predictor (paper numbers)

@@ -4,8 +4,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from vtdaf import paper
 from vtdaf.stats import predictor as pr
-from vtdaf.stats import study
+from vtdaf.stats import comparison, study
 
 PAPER = pr.PredictorCoefficients.paper()
 V_GRID = np.arange(50.0, 501.0, 50.0)  # the paper's speeds without the 5 km/h reference
@@ -151,7 +152,7 @@ def test_normalisation_interpolates_lambda_and_requires_400():
 def test_residual_table_zero_on_self_consistent_grid(normalised):
     *_, coef = normalised
     grid = synthetic_grid()
-    res, units = study.residual_table(grid, coef)
+    res, units = comparison.residual_table(grid, coef)
     assert set(res.columns) == set(units)
     r = res.set_index("parameter")
     assert r.loc["mu", "n_points"] == 8 * 12  # v in (100, 500]: 150 ... 500, all 12 λ
@@ -159,7 +160,7 @@ def test_residual_table_zero_on_self_consistent_grid(normalised):
     assert abs(r.loc["mu", "min_residual"]) < 1.5e-3 and abs(r.loc["mu", "max_residual"]) < 1.5e-3
     assert abs(r.loc["beta", "min_residual"]) < 1e-12 and abs(r.loc["beta", "max_residual"]) < 1e-12
     # the paper's own coefficients on their own grid: exactly zero
-    res0, _ = study.residual_table(grid, PAPER)
+    res0, _ = comparison.residual_table(grid, PAPER)
     assert np.allclose(res0[["min_residual", "max_residual"]], 0.0, atol=1e-12)
 
 
@@ -169,11 +170,11 @@ def test_residual_table_zero_on_self_consistent_grid(normalised):
 def test_prediction_table_paper_coefficients():
     grid = synthetic_grid(v=np.array([200.0, 300.0, 400.0]))
     dafs = [gumbel_daf(1.2, 0.1, 5000, v=400.0, lam=0.632)]
-    df, units = study.prediction_table(grid, PAPER, dafs=dafs)
+    df, units = comparison.prediction_table(grid, PAPER, dafs=dafs)
     assert len(df) == 30 and set(df.columns) == set(units)
     for r in df.itertuples():
         key = f"Table 9 prediction v={r.v_kmh:g} lam={r.lam:g} p={r.p:g}"
-        assert r.prediction == pytest.approx(study.PAPER_VALUES[key], abs=0.035), key
+        assert r.prediction == pytest.approx(paper.COMPARISON_VALUES[key], abs=0.035), key
     have = df["v_kmh"].isin([200.0, 300.0, 400.0])
     np.testing.assert_allclose(df.loc[have, "simulation"], df.loc[have, "prediction"], atol=1e-12)
     assert df.loc[~have, "simulation"].isna().all()
@@ -184,13 +185,13 @@ def test_prediction_table_paper_coefficients():
 
 
 def test_conditional_table_paper_coefficients():
-    df, units = study.conditional_table(PAPER, 400.0)
+    df, units = comparison.conditional_table(PAPER, 400.0)
     assert set(df.columns) == set(units)
     q = df[df["kind"] == "quantile"]
     assert len(q) == 8
     for r in q[q["b"] - q["a"] < 1].itertuples():
         key = f"Fig. 13 p={r.p:g} lam in [{r.a:g},{r.b:g})"
-        assert r.daf == pytest.approx(study.PAPER_VALUES[key], abs=0.03), key
+        assert r.daf == pytest.approx(paper.COMPARISON_VALUES[key], abs=0.03), key
     cr = df[df["kind"] == "crossing"].set_index("reference")["p"]
     assert cr["characteristic"] == pytest.approx(0.83, abs=0.005)
     assert cr["model"] == pytest.approx(0.8405, abs=0.002)
@@ -199,17 +200,17 @@ def test_conditional_table_paper_coefficients():
 def test_paper_comparison_rows_and_paper_column(normalised):
     idx, _, reg, _, coef = normalised
     fits = synthetic_fits(synthetic_grid())
-    res, _ = study.residual_table(fits, coef)
-    pred, _ = study.prediction_table(fits, coef)
-    cond, _ = study.conditional_table(coef, 400.0)
+    res, _ = comparison.residual_table(fits, coef)
+    pred, _ = comparison.prediction_table(fits, coef)
+    cond, _ = comparison.conditional_table(coef, 400.0)
     extra = [{"quantity": "bogie influence length", "where": "Sec. 3.1 influence length", "unit": "m",
               "paper": 9.03, "ours": 9.5}]
-    df, units = study.paper_comparison(reg, res, pred, cond, fits, extra_rows=extra)
+    df, units = comparison.paper_comparison(reg, res, pred, cond, fits, extra_rows=extra)
     assert list(df.columns) == list(units)
     body = df.iloc[:-1]
-    assert set(body["where"]) == set(study.PAPER_VALUES)
-    assert len(body) == len(study.PAPER_VALUES)
-    assert body["paper"].tolist() == [float(study.PAPER_VALUES[w]) for w in body["where"]]
+    assert set(body["where"]) == set(paper.COMPARISON_VALUES)
+    assert len(body) == len(paper.COMPARISON_VALUES)
+    assert body["paper"].tolist() == [float(paper.COMPARISON_VALUES[w]) for w in body["where"]]
     last = df.iloc[-1]
     assert last["where"] == "Sec. 3.1 influence length" and last["difference"] == pytest.approx(0.47)
     row = df.set_index("where")

@@ -14,6 +14,11 @@ import yaml
 
 EXIT_USAGE = 2
 
+# Where the workflow (Snakefile) writes the tables ``vtdaf predict`` reads, within its results directory.
+# The library takes paths; the layout of results/ is known here and in the workflow rules only.
+FITTED_COEFFICIENTS = "tables/predictor_coefficients.parquet"
+TABLE7_TABLE = "tables/table7_management.parquet"
+
 
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (no usage dump) and exit status 2."""
@@ -68,10 +73,10 @@ def _cmd_scenario(args) -> int:
         check_scenario,
         history_table,
         peaks_table,
-        run_scenario,
         scenario_id,
     )
     from vtdaf.model.simulate import build_model
+    from vtdaf.stats.scenario_fit import run_scenario
 
     v, lam, seed = check_scenario(args.speed, args.lam, args.seed)
     cfg, path = _config(args)
@@ -145,14 +150,14 @@ def _cmd_predict(args) -> int:
     p = check_p(args.p)
     lam_range = check_lam_range(*args.lam_range) if args.lam_range else None
     lam = check_lam(args.lam) if args.lam is not None else None
-    coef = load_coefficients(args.coefficients, args.results)
+    coef = load_coefficients(args.coefficients, Path(args.results) / FITTED_COEFFICIENTS)
     cfg, path = _config(args)
     management = None
     if args.management:
         from vtdaf.inspection.management import lambda_of_management_value
 
         name, value = _parse_management(args.management)
-        management = lambda_of_management_value(name, value, cfg, results=args.results)
+        management = lambda_of_management_value(name, value, cfg, Path(args.results) / TABLE7_TABLE)
         lam = management.lam
     critical = track_critical_speed(cfg)
     answer = design_daf(speeds, p, coef, lam=lam, lam_range=lam_range, critical=critical)

@@ -22,31 +22,11 @@ from typing import Any
 
 import yaml
 
+# The grid's names, re-exported for the Snakefile and the scripts (ws.scenario_id, ws.WILDCARD_PATTERNS, ...).
+from vtdaf.model.naming import WILDCARD_PATTERNS, monitored_fasteners, number_name, sample_name, scenario_id  # noqa: F401
 from vtdaf.model.params import SPEC, WORKFLOW_SECTIONS, ConfigError, ModelConfig, Param, from_dict
 
-# --- file names of the scenario grid -------------------------------------------------------------------
-
-#: Canonical spellings (what :func:`vtdaf.model.scenario.scenario_id` writes): no trailing zeros, no exponent,
-#: no leading zeros.  Used as Snakemake ``wildcard_constraints`` so ``v400`` and ``v400.0`` never name two
-#: files.
-WILDCARD_PATTERNS = {
-    "v": r"(0|[1-9][0-9]*)(\.[0-9]*[1-9])?",
-    "lam": r"0(\.[0-9]*[1-9])?",
-    "seed": r"0|[1-9][0-9]*",
-}
-
-
-def number_name(x: float) -> str:
-    """The name a speed or a λ takes in file names: ``f"{x:g}"``, as in :func:`vtdaf.model.scenario.scenario_id`."""
-    return f"{float(x):g}"
-
-
-def scenario_name(v_kmh: float, lam: float, seed: int) -> str:
-    """File stem of a scenario, ``v400_lam0.632_s0``, the same string as :func:`vtdaf.model.scenario.scenario_id`
-    (which is not imported here because it would load numba)."""
-    return f"v{number_name(v_kmh)}_lam{number_name(lam)}_s{int(seed)}"
-
-
+# --- file names of the scenario grid: vtdaf.model.naming (light, no numba) ------------------------------
 def run_speeds(config: dict, model: ModelConfig) -> list[float]:
     """Speeds run over every irregularity sample [km/h]: the grid's, plus the reference speed when sigma_0
     is a run (daf.reference = run_5kmh) at a speed the grid does not hold."""
@@ -54,11 +34,6 @@ def run_speeds(config: dict, model: ModelConfig) -> list[float]:
     if model.daf.reference == "run_5kmh" and float(model.daf.reference_speed_kmh) not in speeds:
         speeds.append(float(model.daf.reference_speed_kmh))
     return speeds
-
-
-def sample_name(lam: float, seed: int) -> str:
-    """File stem of an irregularity sample, ``lam0.632_s0``."""
-    return f"lam{number_name(lam)}_s{int(seed)}"
 
 
 # --- config schema -------------------------------------------------------------------------------------
@@ -74,7 +49,7 @@ def _param_schema(p: Param) -> dict:
         return out
     out["type"] = _JSON_TYPES[p.kind]
     if p.choices:
-        out["enum"] = list(p.choices)
+        out["enum"] = list(p.allowed())
     if p.minimum is not None:
         out["exclusiveMinimum" if p.exclusive_minimum else "minimum"] = p.minimum
     if p.maximum is not None:
@@ -173,7 +148,7 @@ def model_config(config: dict) -> ModelConfig:
 
 def scenarios(config: dict) -> list[dict]:
     """Every (v, λ, seed) of the grid, with its file stem, in grid order."""
-    return [{"v": float(v), "lam": float(lam), "seed": s, "name": scenario_name(v, lam, s)}
+    return [{"v": float(v), "lam": float(lam), "seed": s, "name": scenario_id(v, lam, s)}
             for s in range(config["realisations"]) for lam in config["grid"]["lams"]
             for v in config["grid"]["speeds_kmh"]]
 
@@ -220,7 +195,7 @@ def irregularity_tables(cfg: ModelConfig, lam: float, seed: int):
     import numpy as np
     import pandas as pd
 
-    from vtdaf.model.irregularity import periodogram, psd, spectrum_options
+    from vtdaf.model.irregularity import periodogram, spectrum_options, target_psd
     from vtdaf.model.scenario import irregularity
 
     ir = cfg.irregularity
@@ -229,7 +204,7 @@ def irregularity_tables(cfg: ModelConfig, lam: float, seed: int):
     opts = spectrum_options(ir)
     band = (f >= 1.0 / opts["wavelength_max_m"]) & (f <= 1.0 / opts["wavelength_min_m"])
     f = f[band]
-    target = psd(f, lam, sided=opts["sided"], psd_unit=opts["psd_unit"], statistic=opts["statistic"])
+    target = target_psd(f, lam, opts)
     keys = {"lam": float(lam), "seed": int(seed)}
     profile = pd.DataFrame({**{k: np.full(x.size, v) for k, v in keys.items()}, "x_m": x, "eta_m": eta})
     spec = pd.DataFrame({**{k: np.full(f.size, v) for k, v in keys.items()}, "f_per_m": f,
@@ -240,7 +215,7 @@ def irregularity_tables(cfg: ModelConfig, lam: float, seed: int):
 def run_tables(model, v_kmh: float, lam: float, seed: int, profile_df):
     """Run one scenario over the profile of its irregularity table.  Returns (peaks_df, history_df,
     history_units); the per-fastener peaks carry :data:`vtdaf.model.scenario.PEAKS_UNITS`."""
-    from vtdaf.model.scenario import check_scenario, history_table, peaks_table, scenario_id
+    from vtdaf.model.scenario import check_scenario, history_table, peaks_table
     from vtdaf.model.simulate import SimulationError, run_dynamic
 
     v_kmh, lam, seed = check_scenario(v_kmh, lam, seed)
@@ -277,121 +252,12 @@ def daf_from_tables(peaks_df, reference_df, v_kmh: float, lam: float, seed: int,
     fast = peaks_df["fastener"].to_numpy()
     ref_fast = reference_df["fastener"].to_numpy()
     if not np.array_equal(fast, ref_fast):
-        raise ValueError(f"{scenario_name(v_kmh, lam, seed)}: the run and the reference cover different "
+        raise ValueError(f"{scenario_id(v_kmh, lam, seed)}: the run and the reference cover different "
                          f"fasteners ({fast.size} vs {ref_fast.size})")
     return daf_frame(np.flatnonzero(peaks_df["in_daf_stretch"].to_numpy()), peaks_df["x_m"].to_numpy(),
                      peaks_df["peak_front_Pa"].to_numpy(), peaks_df["peak_rear_Pa"].to_numpy(),
                      reference_df["peak_front_Pa"].to_numpy(), reference_df["peak_rear_Pa"].to_numpy(),
                      v_kmh, lam, seed, sigma0=sigma0)
-
-
-def monitored_fasteners(history_df) -> list[int]:
-    """Indices of the fasteners a history table monitors (from its ``f<i>_...`` column names)."""
-    found = {int(m.group(1)) for c in history_df.columns if (m := re.fullmatch(r"f(\d+)_.*", c))}
-    return sorted(found)
-
-
-def static_passage_kPa(model, fastener: int, x_car_m):
-    """Quasi-static subgrade stress [kPa] under ``fastener`` with the car centre at ``x_car_m`` [m]: the
-    static wheel loads times the stress influence line (:func:`vtdaf.model.system.stress_influence_lines`), the
-    same superposition as the quasi-static σ0 (the model's counterpart of paper Eq. 9)."""
-    import numpy as np
-
-    from vtdaf.model.system import stress_influence_lines
-
-    x = np.asarray(x_car_m, dtype=float)
-    # one influence line (one static solve) evaluated at every wheel's positions
-    wheels_x = (x[None, :] + model.car.wheel_offsets[:, None]).ravel()
-    g = stress_influence_lines(model.track, model.system, model.track.rail_shape(wheels_x), np.array([fastener]))
-    sigma = model.car.static_wheel_load * g[:, 0].reshape(model.car.wheel_offsets.size, x.size).sum(axis=0)
-    return sigma / 1e3
-
-
-#: Fraction of a bogie's peak above which the response counts as "influenced" (paper Sec. 3.1, 5.86 m at
-#: the fastener, 9.03 m at the roadbed surface): the paper does not say; 10 % is our reading.
-INFLUENCE_FRACTION = 0.10
-
-
-def influence_lengths(history_df, fastener_x_m: float, fastener: int, fraction: float = INFLUENCE_FRACTION):
-    """Length [m] of car travel over which the leading bogie's response under ``fastener`` exceeds
-    ``fraction`` of its peak: for the fastener force and for the subgrade stress.
-
-    The leading bogie is the part of the history before the car centre reaches the fastener; the response
-    is measured from its value before the car arrives.  Returns {"fastener": m, "subgrade": m}.
-    """
-    import numpy as np
-
-    x = history_df["x_car_m"].to_numpy()
-    lead = x < fastener_x_m
-    out = {}
-    for name, col in (("fastener", f"f{fastener}_fastener_force_N"), ("subgrade", f"f{fastener}_subgrade_stress_Pa")):
-        y = history_df[col].to_numpy()[lead]
-        y = y - y[0]
-        above = np.flatnonzero(y >= fraction * y.max())
-        out[name] = float(x[lead][above[-1]] - x[lead][above[0]]) if above.size else float("nan")
-    return out
-
-
-COEFFICIENT_UNITS = {"name": "-", "index": "-", "value": "varies"}
-
-
-def coefficients_table(coef):
-    """A :class:`vtdaf.stats.predictor.PredictorCoefficients` as a tidy table: one row per number (``index`` is
-    the position within a tuple-valued field, -1 for a scalar field); units vary by field (see its
-    docstring)."""
-    import pandas as pd
-
-    rows = []
-    for name, value in coef.to_dict().items():
-        if isinstance(value, list):
-            rows += [{"name": name, "index": i, "value": float(x)} for i, x in enumerate(value)]
-        else:
-            rows.append({"name": name, "index": -1, "value": float(value)})
-    df = pd.DataFrame(rows)
-    df["index"] = df["index"].astype("int64")
-    return df
-
-
-def coefficients_from_table(df):
-    """Inverse of :func:`coefficients_table`."""
-    from vtdaf.stats.predictor import PredictorCoefficients
-
-    out: dict = {}
-    for name, g in df.groupby("name", sort=False):
-        g = g.sort_values("index")
-        out[name] = float(g["value"].iloc[0]) if (g["index"] < 0).all() else [float(x) for x in g["value"]]
-    return PredictorCoefficients.from_dict(out)
-
-
-def boundary_coefficients(regression_df, equation: str) -> tuple[float, float, float]:
-    """(a, b, c) of a boundary λ = a exp(-v/b) + c (paper Eqs. 13-14) from the regression table; c = 0
-    when the equation has no offset."""
-    r = regression_df[regression_df["equation"] == equation].set_index("coefficient")["value"]
-    return tuple(float(r.get(k, 0.0)) for k in ("a", "b", "c"))
-
-
-INFLUENCE_UNITS = {"quantity": "-", "where": "-", "unit": "-", "paper": "m", "ours": "m", "fraction": "-"}
-
-#: Paper Sec. 3.1: "the influencing length of a bogie ... increased from approximately 5.86 m to 9.03 m".
-PAPER_INFLUENCE_M = {"fastener": 5.86, "subgrade": 9.03}
-
-
-def influence_length_table(history_df, peaks_df, fraction: float = INFLUENCE_FRACTION):
-    """Rows for :func:`vtdaf.stats.study.paper_comparison` (``extra_rows``): the bogie influence length at the
-    fastener (fastener force) and at the subgrade surface, by :func:`influence_lengths`."""
-    import pandas as pd
-
-    fastener = monitored_fasteners(history_df)[0]
-    x_f = float(peaks_df.loc[peaks_df["fastener"] == fastener, "x_m"].iloc[0])
-    ours = influence_lengths(history_df, x_f, fastener, fraction)
-    v = float(history_df["v_kmh"].iloc[0])
-    lam = float(history_df["lam"].iloc[0])
-    where = {"fastener": "fastener force", "subgrade": "subgrade surface stress"}
-    return pd.DataFrame([{"quantity": f"bogie influence length, {where[k]} > {fraction:g} of its peak "
-                                      f"(v = {v:g} km/h, lam = {lam:g})",
-                          "where": f"Sec. 3.1 bogie influence length, {k}", "unit": "m",
-                          "paper": PAPER_INFLUENCE_M[k], "ours": ours[k], "fraction": fraction}
-                         for k in ("fastener", "subgrade")])
 
 
 def write_run_manifest(config: dict, path, repo_dir) -> Path:

@@ -45,7 +45,7 @@ FIGURE_SOURCES = [*SENSITIVITY_SOURCES, str(_PKG / "figures.py")]
 
 
 def name(v, lam, seed):
-    return ws.scenario_name(v, lam, seed)
+    return ws.scenario_id(v, lam, seed)
 
 
 def batch_files(stage, speeds=None):

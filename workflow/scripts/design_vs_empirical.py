@@ -3,7 +3,8 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
+from vtdaf.stats import predictor as pr
 from vtdaf.stats.predictor import PredictorCoefficients
 
-coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
 figures.fig_empirical_comparison(coef, snakemake.output.figure, paper=PredictorCoefficients.paper())

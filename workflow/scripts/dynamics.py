@@ -20,5 +20,5 @@ for k, (v, peaks_path, history_path) in enumerate(zip(speeds, snakemake.output.p
     meta = dict(config=cfg, scenario=ws.scenario_meta(v, lam, seed))
     io.write_table(peaks, peaks_path, kind="peaks", units=PEAKS_UNITS, **meta)
     io.write_table(history, history_path, kind="history", units=history_units, **meta)
-    print(f"[{k + 1}/{len(speeds)}] {ws.scenario_name(v, lam, seed)}: {time.perf_counter() - t0:.1f} s",
+    print(f"[{k + 1}/{len(speeds)}] {ws.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s",
           file=sys.stderr)

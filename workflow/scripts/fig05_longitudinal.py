@@ -5,7 +5,7 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
 from vtdaf.model.analytical import laminated_beam_stress, laminated_track_properties
-from vtdaf.model.simulate import build_model
+from vtdaf.model.simulate import build_model, static_passage_kPa
 
 history = io.read_table(snakemake.input.history, kind="history")
 peaks = io.read_table(snakemake.input.peaks, kind="peaks")
@@ -13,7 +13,7 @@ fastener = ws.monitored_fasteners(history)[0]
 x_f = float(peaks.loc[peaks["fastener"] == fastener, "x_m"].iloc[0])
 x_car = history["x_car_m"].to_numpy()
 model = build_model(cfg)
-static = ws.static_passage_kPa(model, fastener, x_car)
+static = static_passage_kPa(model, fastener, x_car)
 # Eq. 9 for the whole track: each axle load (two wheels) at its position relative to the fastener.
 axle_x = x_car[:, None] + model.car.wheel_offsets[None, :] - x_f
 eq9 = sum(laminated_beam_stress(axle_x[:, j], [2 * model.car.static_wheel_load], [0.0],

@@ -4,9 +4,10 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
+from vtdaf.stats import predictor as pr
 from vtdaf.stats import study
 
 grid = study.parameter_grid(io.read_table(snakemake.input.fits, kind="fits"))
-coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
 figures.fig12_lambda(grid, io.read_table(snakemake.input.indices, kind="normalisation_indices"), coef,
                      snakemake.output.figure, band=io.read_table(snakemake.input.scatter, kind="scatter"))

@@ -3,6 +3,7 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
+from vtdaf.stats import predictor as pr
 
-coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
 figures.fig13_cdfs(coef, float(snakemake.params.v_kmh), snakemake.output.figure)

@@ -3,9 +3,10 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import io
+from vtdaf.stats import comparison
 
 history = io.read_table(snakemake.input.history, kind="history")
 peaks = io.read_table(snakemake.input.peaks, kind="peaks")
-df = ws.influence_length_table(history, peaks)
-io.write_table(df, snakemake.output.table, kind="influence_length", units=ws.INFLUENCE_UNITS,
+df, units = comparison.influence_length_rows(history, peaks)
+io.write_table(df, snakemake.output.table, kind="influence_length", units=units,
                config=cfg)

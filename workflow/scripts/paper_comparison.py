@@ -5,17 +5,16 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import io
-from vtdaf.stats import fidelity
-from vtdaf.stats import study
+from vtdaf.stats import comparison, fidelity
 from vtdaf.model.params import reading_summary
 
 inp = snakemake.input
-df, units = study.paper_comparison(
+df, units = comparison.paper_comparison(
     io.read_table(inp.regression, kind="regression"), io.read_table(inp.residuals, kind="table8_residuals"),
     io.read_table(inp.predictions, kind="table9_predictions"),
     io.read_table(inp.conditional, kind="fig13_conditional"), io.read_table(inp.fits, kind="fits"),
     extra_rows=[*io.read_table(inp.influence, kind="influence_length").to_dict("records"),
-                *study.table7_comparison_rows(io.read_table(inp.table7, kind="table7_management")),
+                *comparison.table7_comparison_rows(io.read_table(inp.table7, kind="table7_management")),
                 *fidelity.comparison_rows(io.read_table(inp.surface_cells, kind="surface_cells"),
                                           io.read_table(inp.surface_summary, kind="surface_summary"))])
 reading = reading_summary(cfg)

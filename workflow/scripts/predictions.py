@@ -3,9 +3,10 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import io
-from vtdaf.stats import study
+from vtdaf.stats import comparison
+from vtdaf.stats import predictor as pr
 
-coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
 dafs = [io.read_table(p, kind="daf") for p in snakemake.input.dafs]
-df, units = study.prediction_table(io.read_table(snakemake.input.fits, kind="fits"), coef, dafs)
+df, units = comparison.prediction_table(io.read_table(snakemake.input.fits, kind="fits"), coef, dafs)
 io.write_table(df, snakemake.output.table, kind="table9_predictions", units=units, config=cfg)

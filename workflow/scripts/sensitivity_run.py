@@ -11,7 +11,8 @@ from vtdaf import io
 from vtdaf.stats import sensitivity
 
 from vtdaf.stats import study
-from vtdaf.model.scenario import reference, run_scenario
+from vtdaf.model.scenario import reference
+from vtdaf.stats.scenario_fit import run_scenario
 from vtdaf.model.simulate import build_model
 
 variant = snakemake.wildcards.variant
@@ -28,7 +29,7 @@ for v in snakemake.params.speeds:
     res = run_scenario(model, v, lam, seed, ref=ref)
     fit, _ = study.fit_scenario(res.daf)
     rows.append(sensitivity.run_row(fit.iloc[0], variant, snakemake.params.description))
-    print(f"{variant} {ws.scenario_name(v, lam, seed)}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    print(f"{variant} {ws.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
 io.write_table(sensitivity.run_table(rows), snakemake.output.table, kind="sensitivity_run",
                units=sensitivity.RUN_UNITS, config=cfg,
                scenario=ws.scenario_meta(lam=lam, seed=seed), extra={"variant": variant})

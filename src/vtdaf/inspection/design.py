@@ -6,8 +6,8 @@ This is what ``vtdaf predict`` computes.  It takes
 * a track quality: a point λ (Eq. 25), an interval [a, b) of λ (Eq. 27; [0, 1) is the total probability
   of Eq. 26), or a management value of Table 7 that :mod:`vtdaf.inspection.management` turns into λ;
 * a non-exceedance probability p;
-* predictor coefficients: the paper's printed ones, or a fit written by the workflow
-  (``results/tables/predictor_coefficients.parquet``, or any file of that form, or its JSON).
+* predictor coefficients: the paper's printed ones, or a fit written by the workflow (its
+  ``predictor_coefficients`` table, or any file of that form, or its JSON).
 
 and returns one record per speed.  Speeds outside the range the coefficients were fitted on, or close to the
 track's critical speed (:mod:`vtdaf.model.critical_speed`), come back with warnings for the caller to show.
@@ -25,10 +25,6 @@ import numpy as np
 from vtdaf.stats import predictor as pr
 from vtdaf.model.critical_speed import WARNING_FRACTION, TrackCriticalSpeed
 
-#: Where the workflow writes the coefficients it fits (rule ``normalisation``), within its results directory.
-FITTED_COEFFICIENTS = "tables/predictor_coefficients.parquet"
-
-
 @dataclass(frozen=True)
 class Coefficients:
     """Predictor coefficients and where they came from (shown with every answer)."""
@@ -37,9 +33,9 @@ class Coefficients:
     source: str
 
 
-def load_coefficients(choice: str | None, results: str | Path = "results") -> Coefficients:
+def load_coefficients(choice: str | None, fitted: str | Path | None = None) -> Coefficients:
     """``"paper"``, a file (Parquet table of the workflow or JSON of ``PredictorCoefficients.to_dict``), or
-    ``None`` for the workflow's own fit, :data:`FITTED_COEFFICIENTS` under the results directory ``results``.
+    ``None`` for the workflow's own fit, the file ``fitted`` (the caller knows where its workflow wrote it).
 
     Raises
     ------
@@ -49,7 +45,9 @@ def load_coefficients(choice: str | None, results: str | Path = "results") -> Co
     """
     if choice == "paper":
         return Coefficients(pr.PredictorCoefficients.paper(), "paper (Eqs. 17-24 as printed)")
-    path = Path(results) / FITTED_COEFFICIENTS if choice is None else Path(choice)
+    if choice is None and fitted is None:
+        raise ValueError("no coefficients chosen: give 'paper', a .parquet or a .json file")
+    path = Path(fitted) if choice is None else Path(choice)
     if not path.exists():
         if choice is None:
             raise ValueError(f"no fitted coefficients at {path}: run `snakemake -j2` to fit them, "
@@ -62,10 +60,9 @@ def load_coefficients(choice: str | None, results: str | Path = "results") -> Co
             raise ValueError(f"--coefficients: {path} is not a JSON object of coefficients: {exc}") from None
     else:
         from vtdaf.io import TableError, read_table
-        from vtdaf.workflow_support import coefficients_from_table
 
         try:
-            values = coefficients_from_table(read_table(path, kind="predictor_coefficients"))
+            values = pr.PredictorCoefficients.from_table(read_table(path, kind="predictor_coefficients"))
         except (TableError, KeyError, OSError) as exc:
             raise ValueError(f"--coefficients: {path} is not a predictor coefficients table: {exc}") from None
     label = "fitted by this workflow" if choice is None else "from file"

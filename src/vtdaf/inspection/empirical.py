@@ -13,7 +13,7 @@ Eisenmann's dynamic factor [Eisenmann1972; Esveld2001]
 
 Design values of the Chinese code (the paper's ref. [6]), as the paper quotes them in Sec. 4.3: a subgrade
 DAF of 1.9 and of 1.3 for 300 km/h lines.  The paper sets them beside φ(300, 0.99, 0.95) and
-φ(300, 0.632, 0.75); :data:`CHINESE_DESIGN_VALUES_300` records that pairing.
+φ(300, 0.632, 0.75); :data:`vtdaf.paper.SEC43_CHINESE_DESIGN_VALUES` records that pairing.
 
 Left out, for want of a primary text that could be checked here: the Japanese formula (the paper's
 ref. [12]), the German one (ref. [13]) and the speed term of the Chinese code's subgrade dynamic-stress
@@ -36,13 +36,6 @@ EISENMANN_DELTA = {"very good": 0.1, "good": 0.2, "poor": 0.3}
 EISENMANN_T = {1: 0.683, 2: 0.955, 3: 0.997}
 #: Highest speed Eisenmann's speed factor is stated for [km/h].
 EISENMANN_V_MAX_KMH = 200.0
-
-#: Paper Sec. 4.3 quoting its ref. [6]: (speed [km/h], design DAF [-], the φ(v, λ, p) it is compared with).
-CHINESE_DESIGN_VALUES_300 = (
-    (300.0, 1.9, (0.99, 0.95)),
-    (300.0, 1.3, (0.632, 0.75)),
-)
-
 
 def eisenmann_speed_factor(v_kmh):
     """η(v) = 1 for v < 60 km/h, 1 + (v − 60)/140 for 60 ≤ v ≤ 200 km/h [-] [Eisenmann1972].

@@ -30,30 +30,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from vtdaf import paper
 from vtdaf.inspection import track_quality as tq
 from vtdaf.model.irregularity import generate_profile, spectrum_options
 from vtdaf.model.params import ModelConfig
 
 #: λ = 1 − 1/e, where the spectrum equals the mean spectrum (lambda_scale = 1) [-].
 LAM_MID = 1.0 - math.exp(-1.0)
-
-#: Paper Table 7: (measure of vtdaf.inspection.track_quality, method as printed, management level, value [mm], λ [-]).
-#: The last MCO row prints "~1.000"; Sec. 4.1 gives it as 0.999996, used here.
-PAPER_TABLE7 = (
-    ("mco10", "MCO method (10 m)", "Works acceptance", 2.0, 0.5563),
-    ("mco10", "MCO method (10 m)", "Regular maintenance", 4.0, 0.9572),
-    ("mco10", "MCO method (10 m)", "Temporary repair", 7.0, 0.9999),
-    ("mco10", "MCO method (10 m)", "Speed limit, 200 km/h", 8.0, 0.999996),
-    ("mcr5_30", "MCR method (5 m/30 m)", "/", 2.0, 0.5758),
-    ("mcr150_300", "MCR method (150 m/300 m)", "/", 10.0, 0.9065),
-    ("bp1.5_42", "Band-pass filtering method (1.5-42 m)", "I", 3.0, 0.9571),
-    ("bp1.5_42", "Band-pass filtering method (1.5-42 m)", "II", 5.0, 0.9998),
-    ("bp1.5_120", "Band-pass filtering method (1.5-120 m)", "I", 5.0, 0.9854),
-    ("bp1.5_120", "Band-pass filtering method (1.5-120 m)", "II", 7.0, 0.9997),
-)
 
 # The largest float below 1: the top of the bisection bracket (−ln(1−λ) = 36.0 there).
 _LAM_TOP = float(np.nextafter(1.0, 0.0))
@@ -191,19 +178,15 @@ class ManagementLambda:
                 f"(statistic at lambda = {LAM_MID:.3f}: {self.reference_mm:.4g} mm; {self.source})")
 
 
-TABLE7_FILE = "tables/table7_management.parquet"
-
-
-def lambda_of_management_value(name: str, value_mm: float, cfg: ModelConfig, results: str = "results") -> ManagementLambda:
-    """λ of a management value for ``vtdaf predict``: from the Table 7 stage's table when it was made with
-    this configuration, else s(λ_mid) computed here (a second or so)."""
-    from pathlib import Path
-
+def lambda_of_management_value(name: str, value_mm: float, cfg: ModelConfig,
+                               table7_path: str | Path | None = None) -> ManagementLambda:
+    """λ of a management value for ``vtdaf predict``: from the Table 7 stage's table at ``table7_path`` when
+    it exists and was made with this configuration, else s(λ_mid) computed here (a second or so)."""
     _check_measure(name)
-    path = Path(results) / TABLE7_FILE
+    path = Path(table7_path) if table7_path is not None else None
     reference = None
     source = "computed now"
-    if path.exists():
+    if path is not None and path.exists():
         from vtdaf.io import read_metadata, read_table
 
         if read_metadata(path).get("config_hash") == cfg.config_hash():
@@ -224,7 +207,7 @@ TABLE7_UNITS = {"measure": "-", "method": "-", "level": "-", "value_mm": "mm", "
                 "statistic": "-", "sample_length_m": "m", "samples": "-"}
 
 
-def table7(cfg: ModelConfig, rows=PAPER_TABLE7, progress=None):
+def table7(cfg: ModelConfig, rows=paper.TABLE7, progress=None):
     """Paper Table 7 recomputed: for every row, λ by bisection and the statistic at the paper's λ.
 
     Columns (units in :data:`TABLE7_UNITS`): measure, method, level, value_mm, lam_paper, lam (ours; 1.0

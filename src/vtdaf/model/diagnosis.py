@@ -509,7 +509,7 @@ def history_spectra(history: pd.DataFrame, f_max_hz: float = F_MAX_HZ) -> pd.Dat
     first monitored fastener (``fastener``; one passage, so one FFT of the whole record), and signal
     ``wheel1_force``, the Welch spectrum of the leading wheel's force (a stationary record).  One row per
     signal and frequency; each signal's amplitude in its own column (the other NaN)."""
-    from vtdaf.workflow_support import monitored_fasteners
+    from vtdaf.model.naming import monitored_fasteners
 
     mon = monitored_fasteners(history)
     if not mon:

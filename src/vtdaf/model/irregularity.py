@@ -23,12 +23,15 @@ import numbers
 
 import numpy as np
 
+from vtdaf.model.spectra import get_spectrum, table3
+
 __all__ = [
     "TABLE3_SEGMENTS",
     "STATISTICS",
     "COEFFICIENTS",
     "shortest_wavelength",
     "spectrum_options",
+    "target_psd",
     "TABLE3_BREAKPOINTS",
     "mean_psd",
     "lambda_scale",
@@ -38,18 +41,11 @@ __all__ = [
     "periodogram",
 ]
 
-# Paper Table 3, vertical profile, as (A, alpha) with S̄(f) = A / f**alpha
-# (paper Eq. 8). The power-law form and coefficients are those of the Chinese
-# ballastless-track spectrum (TB/T 3352-2014), which states S in mm² per (1/m)
-# as a ONE-SIDED density; hence the defaults psd_unit="mm2", sided="one".
-TABLE3_SEGMENTS: tuple[tuple[float, float], ...] = (
-    (1.0544e-5, 3.3891),
-    (3.5588e-3, 1.9271),
-    (1.9784e-2, 1.3643),
-    (3.9488e-4, 3.4516),
-)
-# Segment i+1 starts at TABLE3_BREAKPOINTS[i] [1/m] (inclusive).
-TABLE3_BREAKPOINTS: tuple[float, ...] = (0.0187, 0.0474, 0.1533)
+# The default spectrum: paper Table 3, vertical profile, as (A, alpha) with S̄(f) = A / f**alpha
+# (paper Eq. 8; vtdaf.model.spectra).  TB/T 3352-2014 states S in mm² per (1/m) as a ONE-SIDED density;
+# hence the defaults psd_unit="mm2", sided="one".  Segment i+1 starts at TABLE3_BREAKPOINTS[i] [1/m].
+TABLE3_SEGMENTS: tuple[tuple[float, float], ...] = table3().segments
+TABLE3_BREAKPOINTS: tuple[float, ...] = table3().breakpoints_per_m
 
 _UNIT_TO_M2 = {"mm2": 1e-6, "m2": 1.0}
 # A two-sided table value S2 describes the same variance as a one-sided
@@ -79,7 +75,7 @@ def shortest_wavelength(wavelength_min_m: float, dx_m: float) -> float:
 def spectrum_options(ir, dx_m: float | None = None) -> dict:
     """Keyword arguments of :func:`generate_profile` (and, less ``coefficients``, of :func:`band_variance`)
     for a config's ``irregularity`` section ``ir``: the one place where a config's reading of the spectrum
-    becomes generator arguments (the generated length, ``ir.generation_length_m``, is the caller's: the
+    (the spectrum by name, :mod:`vtdaf.model.spectra`, and how its table is stated) becomes generator arguments (the generated length, ``ir.generation_length_m``, is the caller's: the
     Table 7 samples are periods of their own).
 
     The band is the dynamic runs' (``ir.dx_m``).  A profile sampled more coarsely, every ``dx_m`` [m] (the
@@ -88,9 +84,16 @@ def spectrum_options(ir, dx_m: float | None = None) -> dict:
     carry 0.01 % of the variance)."""
     dx = ir.dx_m if dx_m is None else dx_m
     short = max(shortest_wavelength(ir.wavelength_min_m, ir.dx_m), OPEN_BAND_SAMPLES * float(dx))
-    return {"wavelength_min_m": short,
+    spectrum = get_spectrum(ir.spectrum)
+    return {"segments": spectrum.segments, "breakpoints": spectrum.breakpoints_per_m, "wavelength_min_m": short,
             "wavelength_max_m": float(ir.wavelength_max_m), "sided": ir.psd_sided, "psd_unit": ir.psd_unit,
             "statistic": ir.spectrum_statistic, "coefficients": ir.coefficients}
+
+
+def target_psd(f, lam, opts: dict, unit="m2"):
+    """S(f, λ) of paper Eq. 7 for the reading ``opts`` (:func:`spectrum_options`) [``unit`` per (1/m)]."""
+    return psd(f, lam, opts["segments"], opts["breakpoints"], unit, sided=opts["sided"],
+               psd_unit=opts["psd_unit"], statistic=opts["statistic"])
 
 
 def _check_spectrum(segments, breakpoints):

@@ -21,9 +21,14 @@ import json
 import math
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import yaml
+
+from vtdaf import paper
+from vtdaf.model.spectra import DEFAULT_SPECTRUM, spectrum_names
+
+_T1, _T2 = paper.TABLE1_VEHICLE, paper.TABLE2_TRACK
 
 GRAVITY_M_S2 = 9.81
 #: Longest irregularity period the generator is asked for [m]: 100 km at 0.025 m is 4 million samples.
@@ -45,9 +50,13 @@ class Param:
     maximum: float | None = None
     exclusive_minimum: bool = False
     exclusive_maximum: bool = False
-    choices: tuple | None = None
+    choices: tuple | Callable[[], tuple] | None = None
     kind: type = float
     paper: Any = None  # the value printed in the paper, where it differs from the default
+
+    def allowed(self) -> tuple | None:
+        """The allowed values: ``choices``, or what it returns when it is a function (a registry's names)."""
+        return self.choices() if callable(self.choices) else self.choices
 
 
 def _pos(default, unit, description, **kw):
@@ -62,64 +71,64 @@ def _nonneg(default, unit, description, **kw):
 # The paper's case. Section -> key -> declaration.  Key names carry their SI unit.
 SPEC: dict[str, dict[str, Param]] = {
     "vehicle": {  # paper Table 1: CRH380A motor car M2 with 85 passengers (8 t)
-        "car_body_mass_kg": _pos(34934.0 + 8000.0, "kg", "Car body mass including 8 t live load (Table 1 M_c)"),
-        "car_body_pitch_inertia_kg_m2": _pos(1.7118e6, "kg m2", "Car body pitch moment of inertia (Table 1 J_c)"),
-        "bogie_mass_kg": _pos(3300.0, "kg", "Bogie frame mass (Table 1 M_t)"),
-        "bogie_pitch_inertia_kg_m2": _pos(1807.0, "kg m2", "Bogie pitch moment of inertia (Table 1 J_t)"),
-        "wheelset_mass_kg": _pos(1780.0, "kg", "Wheelset mass (Table 1 M_w)"),
+        "car_body_mass_kg": _pos(_T1["car_body_mass_kg"] + _T1["live_load_kg"], "kg", "Car body mass including 8 t live load (Table 1 M_c)"),
+        "car_body_pitch_inertia_kg_m2": _pos(_T1["car_body_pitch_inertia_kg_m2"], "kg m2", "Car body pitch moment of inertia (Table 1 J_c)"),
+        "bogie_mass_kg": _pos(_T1["bogie_mass_kg"], "kg", "Bogie frame mass (Table 1 M_t)"),
+        "bogie_pitch_inertia_kg_m2": _pos(_T1["bogie_pitch_inertia_kg_m2"], "kg m2", "Bogie pitch moment of inertia (Table 1 J_t)"),
+        "wheelset_mass_kg": _pos(_T1["wheelset_mass_kg"], "kg", "Wheelset mass (Table 1 M_w)"),
         # Table 1 prints 1.176e5 N/m. Under the 60.7 kN each axle box carries, that spring would sag 0.52 m,
         # where high-speed primary springs deflect a few centimetres; CRH380A-type bogies are modelled with
         # 1.176 MN/m per axle box in the Chinese literature (a lost digit). We default to 1.176e6 N/m
         # (static deflection 5.2 cm); 1.176e5 stays selectable and is flagged by check_physical().
         "primary_stiffness_N_m": _pos(1.176e6, "N/m", "Primary suspension stiffness per axle box (Table 1 K_pz)",
-                                      paper=1.176e5),
-        "primary_damping_N_s_m": _nonneg(1.0e4, "N s/m", "Primary suspension damping per axle box (Table 1 C_pz)"),
+                                      paper=_T1["primary_stiffness_N_m"]),
+        "primary_damping_N_s_m": _nonneg(_T1["primary_damping_N_s_m"], "N s/m", "Primary suspension damping per axle box (Table 1 C_pz)"),
         # Air spring per bogie side. Its static deflection (0.44 m) is not a fault: the air spring is levelled.
-        "secondary_stiffness_N_m": _pos(2.4e5, "N/m", "Secondary suspension stiffness per air spring (Table 1 K_sz)"),
-        "secondary_damping_N_s_m": _nonneg(2.0e4, "N s/m", "Secondary suspension damping per air spring (Table 1 C_sz)"),
-        "bogie_half_distance_m": _pos(8.75, "m", "Half distance between bogie centres (Table 1 L_c)"),
-        "wheelset_half_distance_m": _pos(1.25, "m", "Half wheelbase of a bogie (Table 1 L_t)"),
-        "static_axle_load_N": _pos(138.9e3, "N", "Static axle load (Table 1 P_0); checked against the masses"),
-        "wheel_radius_m": _pos(0.43, "m", "Wheel rolling radius (Table 1 R)"),
+        "secondary_stiffness_N_m": _pos(_T1["secondary_stiffness_N_m"], "N/m", "Secondary suspension stiffness per air spring (Table 1 K_sz)"),
+        "secondary_damping_N_s_m": _nonneg(_T1["secondary_damping_N_s_m"], "N s/m", "Secondary suspension damping per air spring (Table 1 C_sz)"),
+        "bogie_half_distance_m": _pos(_T1["bogie_half_distance_m"], "m", "Half distance between bogie centres (Table 1 L_c)"),
+        "wheelset_half_distance_m": _pos(_T1["wheelset_half_distance_m"], "m", "Half wheelbase of a bogie (Table 1 L_t)"),
+        "static_axle_load_N": _pos(_T1["static_axle_load_N"], "N", "Static axle load (Table 1 P_0); checked against the masses"),
+        "wheel_radius_m": _pos(_T1["wheel_radius_m"], "m", "Wheel rolling radius (Table 1 R)"),
     },
     "rail": {  # paper Table 2, CHN60 rail
-        "elastic_modulus_Pa": _pos(2.059e11, "Pa", "Rail Young's modulus (Table 2 E_r)"),
-        "second_moment_m4": _pos(3.217e-5, "m4", "Rail second moment of area (Table 2 I_r)"),
-        "mass_per_length_kg_m": _pos(60.64, "kg/m", "Rail mass per unit length (Table 2 m_r)"),
+        "elastic_modulus_Pa": _pos(_T2["rail"]["elastic_modulus_Pa"], "Pa", "Rail Young's modulus (Table 2 E_r)"),
+        "second_moment_m4": _pos(_T2["rail"]["second_moment_m4"], "m4", "Rail second moment of area (Table 2 I_r)"),
+        "mass_per_length_kg_m": _pos(_T2["rail"]["mass_per_length_kg_m"], "kg/m", "Rail mass per unit length (Table 2 m_r)"),
     },
     "fastener": {  # per rail seat
-        "stiffness_N_m": _pos(3.75e7, "N/m", "Fastener (rail pad) stiffness per rail seat (Table 2 K_p)"),
-        "damping_N_s_m": _nonneg(3.625e4, "N s/m", "Fastener damping per rail seat (Table 2 C_p)"),
-        "spacing_m": _pos(0.63, "m", "Fastener spacing (Table 2 l_s)"),
+        "stiffness_N_m": _pos(_T2["fastener"]["stiffness_N_m"], "N/m", "Fastener (rail pad) stiffness per rail seat (Table 2 K_p)"),
+        "damping_N_s_m": _nonneg(_T2["fastener"]["damping_N_s_m"], "N s/m", "Fastener damping per rail seat (Table 2 C_p)"),
+        "spacing_m": _pos(_T2["fastener"]["spacing_m"], "m", "Fastener spacing (Table 2 l_s)"),
     },
     "slab": {  # CRTS III precast slab
-        "length_m": _pos(5.6, "m", "Track slab length (Table 2 L_s)"),
+        "length_m": _pos(_T2["slab"]["length_m"], "m", "Track slab length (Table 2 L_s)"),
         "pitch_m": _pos(5.67, "m", "Slab-to-slab pitch: length plus joint gap (54 slabs over 306.18 m)"),
-        "width_m": _pos(2.5, "m", "Track slab width (Table 2 B_s)"),
-        "height_m": _pos(0.3, "m", "Track slab height (Table 2 H_s)"),
-        "density_kg_m3": _pos(2600.0, "kg/m3", "Track slab density (Table 2 rho_s)"),
+        "width_m": _pos(_T2["slab"]["width_m"], "m", "Track slab width (Table 2 B_s)"),
+        "height_m": _pos(_T2["slab"]["height_m"], "m", "Track slab height (Table 2 H_s)"),
+        "density_kg_m3": _pos(_T2["slab"]["density_kg_m3"], "kg/m3", "Track slab density (Table 2 rho_s)"),
         # Not in the paper. C60 precast slab: E_c = 3.60e4 MPa [GB50010]; the value of [Zhai2020] for CRTS slabs.
         "elastic_modulus_Pa": _pos(3.6e10, "Pa", "Track slab Young's modulus (not in the paper; C60, GB 50010)"),
     },
     "scc": {  # self-compacting concrete layer between slab and base, a continuous spring-damper
-        "stiffness_N_m2": _pos(1.25e9, "N/m2", "SCC layer stiffness per metre of track (Table 2 k_f)"),
-        "damping_N_s_m2": _nonneg(8.3e4, "N s/m2", "SCC layer damping per metre of track (Table 2 c_f)"),
+        "stiffness_N_m2": _pos(_T2["scc"]["stiffness_N_m2"], "N/m2", "SCC layer stiffness per metre of track (Table 2 k_f)"),
+        "damping_N_s_m2": _nonneg(_T2["scc"]["damping_N_s_m2"], "N s/m2", "SCC layer damping per metre of track (Table 2 c_f)"),
     },
     "base": {  # cast-in-place concrete base plate
-        "length_m": _pos(16.99, "m", "Concrete base length (Table 2 L_b)"),
+        "length_m": _pos(_T2["base"]["length_m"], "m", "Concrete base length (Table 2 L_b)"),
         "pitch_m": _pos(17.01, "m", "Base-to-base pitch: length plus joint gap (18 bases over 306.18 m)"),
-        "width_m": _pos(3.1, "m", "Concrete base width (Table 2 B_b)"),
-        "height_m": _pos(0.3, "m", "Concrete base height (Table 2 H_b)"),
-        "density_kg_m3": _pos(2500.0, "kg/m3", "Concrete base density (Table 2 rho_b)"),
+        "width_m": _pos(_T2["base"]["width_m"], "m", "Concrete base width (Table 2 B_b)"),
+        "height_m": _pos(_T2["base"]["height_m"], "m", "Concrete base height (Table 2 H_b)"),
+        "density_kg_m3": _pos(_T2["base"]["density_kg_m3"], "kg/m3", "Concrete base density (Table 2 rho_b)"),
         # Not in the paper. C40 cast-in-place base: E_c = 3.25e4 MPa [GB50010].
         "elastic_modulus_Pa": _pos(3.25e10, "Pa", "Concrete base Young's modulus (not in the paper; C40, GB 50010)"),
     },
     "subgrade": {
-        "stiffness_N_m2": _pos(1.7e8, "N/m2", "Subgrade (roadbed) stiffness per metre of track (Table 2 k_s)"),
-        "damping_N_s_m2": _nonneg(1.5e5, "N s/m2", "Subgrade damping per metre of track (Table 2 c_s)"),
+        "stiffness_N_m2": _pos(_T2["subgrade"]["stiffness_N_m2"], "N/m2", "Subgrade (roadbed) stiffness per metre of track (Table 2 k_s)"),
+        "damping_N_s_m2": _nonneg(_T2["subgrade"]["damping_N_s_m2"], "N s/m2", "Subgrade damping per metre of track (Table 2 c_s)"),
     },
     "track": {
-        "n_slabs": Param(54, "-", "Number of track slabs (306.18 m of track)", minimum=3, kind=int),
+        "n_slabs": Param(paper.N_SLABS, "-", "Number of track slabs (306.18 m of track)", minimum=3, kind=int),
         "slabs_per_base": Param(3, "-", "Slabs carried by one concrete base (3 x 5.67 m = 17.01 m)", minimum=1, kind=int),
         "fasteners_per_slab": Param(9, "-", "Fasteners on one slab (9 x 0.63 m = 5.67 m)", minimum=2, kind=int),
         # The planar model carries one rail with half the car [Zhai2020, ch. 2].  Table 2's SCC and subgrade
@@ -143,6 +152,8 @@ SPEC: dict[str, dict[str, Param]] = {
         "hertz_G_m_N23": _pos(5.0e-8, "m/N^(2/3)", "Hertz constant G, used only when hertz_formula is 'value'"),
     },
     "irregularity": {
+        "spectrum": Param(DEFAULT_SPECTRUM, "-", "Mean irregularity spectrum by name (vtdaf.model.spectra; "
+                          "table3: paper Table 3, TB/T 3352)", choices=spectrum_names, kind=str),
         "psd_sided": Param("one", "-", "Table 3 PSD read as one-sided (TB/T 3352 convention) or two-sided",
                            choices=("one", "two"), kind=str),
         "psd_unit": Param("mm2", "-", "Unit of Table 3's PSD values: mm^2/(1/m) (TB/T 3352) or m^2/(1/m)",
@@ -154,8 +165,8 @@ SPEC: dict[str, dict[str, Param]] = {
         # the reading is open against 2 m, not a number picked.  overlays/band_2_200m.yaml is the 2 m one.
         "wavelength_min_m": _nonneg(0.0, "m", "Shortest irregularity wavelength; 0: Table 3's last segment "
                                     "open, down to the 4 samples per wavelength the sampling carries (0.1 m)",
-                                    paper=2.0),
-        "wavelength_max_m": _pos(200.0, "m", "Longest irregularity wavelength (paper Sec. 2.2.2)"),
+                                    paper=paper.FIG3_WAVELENGTHS_M[0]),
+        "wavelength_max_m": _pos(paper.FIG3_WAVELENGTHS_M[1], "m", "Longest irregularity wavelength (paper Sec. 2.2.2)"),
         "dx_m": _pos(0.025, "m", "Sampling step of the generated profile along the track"),
         # Table 3 is titled the mean spectrum (Eq. 8).  Liu, Li & Wang (2014, Civil-Comp Proc. 104, paper 97)
         # describe the Chinese HSR spectrum by its median: if Table 3 were one, the mean is Table 3 / ln 2.
@@ -172,7 +183,7 @@ SPEC: dict[str, dict[str, Param]] = {
     },
     "solver": {
         "dt_s": _pos(1.0e-4, "s", "Time step of Zhai's explicit method"),
-        "run_length_m": _pos(220.0, "m", "Distance run by the leading wheelset (paper Sec. 2.1)"),
+        "run_length_m": _pos(paper.RUN_LENGTH_M, "m", "Distance run by the leading wheelset (paper Sec. 2.1)"),
         "start_offset_m": _nonneg(43.09, "m", "Position of the leading wheelset at t = 0, from the track start; "
                                   "(306.18 - 220) / 2 centres the run"),
         "rail_modes": Param(0, "-", "Rail modes (sine modes of the simply supported rail); 0 means one per "
@@ -243,8 +254,9 @@ def defaults() -> dict[str, dict[str, Any]]:
 def _check_value(section: str, key: str, p: Param, value: Any) -> Any:
     name = f"{section}.{key}"
     if p.kind is str:
-        if not isinstance(value, str) or (p.choices and value not in p.choices):
-            raise ConfigError(f"{name}: got {value!r}; allowed: {', '.join(map(str, p.choices))}")
+        choices = p.allowed()
+        if not isinstance(value, str) or (choices and value not in choices):
+            raise ConfigError(f"{name}: got {value!r}; allowed: {', '.join(map(str, choices))}")
         return value
     if p.kind is list:
         if not isinstance(value, (list, tuple)) or not all(isinstance(v, int) and not isinstance(v, bool)
@@ -436,7 +448,7 @@ def _check_consistency(cfg: ModelConfig) -> None:
 
 #: The keys that hold a reading of what the paper leaves unstated (docs/model-form.md), in the order
 #: :func:`reading_summary` names them.
-READING_KEYS = (("irregularity", "wavelength_min_m"), ("irregularity", "spectrum_statistic"),
+READING_KEYS = (("irregularity", "spectrum"), ("irregularity", "wavelength_min_m"), ("irregularity", "spectrum_statistic"),
                 ("irregularity", "coefficients"), ("irregularity", "psd_sided"), ("irregularity", "psd_unit"),
                 ("irregularity", "generation_length_m"), ("track", "layer_values"), ("track", "base_continuity"),
                 ("vehicle", "primary_stiffness_N_m"), ("contact", "hertz_formula"), ("daf", "reference"),

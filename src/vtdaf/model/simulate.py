@@ -312,3 +312,15 @@ def _common_step(offsets: np.ndarray, dx: float) -> float:
         if np.all(np.abs(offsets / step - np.round(offsets / step)) < 1e-9):
             return step
     raise SimulationError("wheel offsets share no common grid step; set a grid_dx_m")
+
+
+def static_passage_kPa(model: Model, fastener: int, x_car_m) -> np.ndarray:
+    """Quasi-static subgrade stress [kPa] under ``fastener`` with the car centre at ``x_car_m`` [m]: the
+    static wheel loads times the stress influence line (:func:`vtdaf.model.system.stress_influence_lines`),
+    the same superposition as the quasi-static σ0 (the model's counterpart of paper Eq. 9)."""
+    x = np.asarray(x_car_m, dtype=float)
+    # one influence line (one static solve) evaluated at every wheel's positions
+    wheels_x = (x[None, :] + model.car.wheel_offsets[:, None]).ravel()
+    g = stress_influence_lines(model.track, model.system, model.track.rail_shape(wheels_x), np.array([fastener]))
+    sigma = model.car.static_wheel_load * g[:, 0].reshape(model.car.wheel_offsets.size, x.size).sum(axis=0)
+    return sigma / 1e3

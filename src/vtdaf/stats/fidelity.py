@@ -107,7 +107,7 @@ def surface_summary(cells: pd.DataFrame) -> pd.DataFrame:
 
 
 def comparison_rows(cells: pd.DataFrame, summary: pd.DataFrame) -> list[dict]:
-    """Rows of the paper comparison (:func:`vtdaf.stats.study.paper_comparison`'s ``extra_rows``): μ and β of
+    """Rows of the paper comparison (:func:`vtdaf.stats.comparison.paper_comparison`'s ``extra_rows``): μ and β of
     every surface cell against Eqs. 23-24, then the summary rows (``paper`` NaN: they are measures of the
     match, not numbers the paper prints)."""
     rows = []

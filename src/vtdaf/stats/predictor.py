@@ -5,8 +5,8 @@ normalised by speed (paper Eqs. 15–16) and by track-spectrum cumulative probab
 (Eqs. 19–20); the indices are fitted by simple curves (Eqs. 17, 18, 21, 22) and recombined into
 μ(v, λ) (Eq. 23) and β(v, λ) (Eq. 24), whose Gumbel quantile is the predictor
 φ(v, λ, p) (Eq. 25). Integrating the conditional Gumbel CDF over λ gives the total-probability
-and interval-conditional distributions of Eqs. 26–27. The quasi-static/dynamic boundaries of
-Eqs. 13–14 are fitted from a (v, λ) grid of μ or β.
+and interval-conditional distributions of Eqs. 26–27. The curves are fitted to a (v, λ) grid
+by :mod:`vtdaf.stats.fitting`; the paper's printed coefficients come from :mod:`vtdaf.paper`.
 
 Symbols and units
 -----------------
@@ -22,7 +22,6 @@ Pure numpy/scipy: no I/O, no plotting.
 
 from __future__ import annotations
 
-import itertools
 import warnings
 from dataclasses import asdict, dataclass, fields
 from functools import lru_cache
@@ -30,17 +29,12 @@ from functools import lru_cache
 import numpy as np
 from scipy import optimize
 
+from vtdaf import paper
 from vtdaf.stats.extremes import gumbel_cdf, gumbel_ppf
 
 __all__ = [
-    "EQ13_BOUNDARY",
-    "EQ14_BOUNDARY",
-    "FIRST_SEGMENT_MODES",
     "PredictorCoefficients",
-    "PiecewiseLinearFit",
-    "LinearExponentialFit",
-    "CubicFit",
-    "BoundaryFit",
+    "COEFFICIENT_UNITS",
     "CdfCrossing",
     "speed_index_mu",
     "speed_index_beta",
@@ -56,18 +50,7 @@ __all__ = [
     "conditional_cdf",
     "conditional_quantile",
     "cdf_crossing",
-    "fit_piecewise_linear",
-    "fit_linear_exponential",
-    "fit_cubic_through_origin",
-    "fit_boundary",
 ]
-
-#: (a [-], b [km h⁻¹], c [-]) of the μ = 1.01 boundary λ = a·exp(−v/b) + c, paper Eq. 13.
-EQ13_BOUNDARY = (47.95, 27.23, 0.0)
-#: (a [-], b [km h⁻¹], c [-]) of the β = 0.01 boundary λ = a·exp(−v/b) + c, paper Eq. 14.
-EQ14_BOUNDARY = (26.36, 29.76, 0.025)
-
-FIRST_SEGMENT_MODES = ("zero", "through_origin", "free")
 
 _DEFAULT_N_QUAD = 256  # Gauss–Legendre nodes; agrees with adaptive quadrature to < 1e-7 at 400 km/h
 
@@ -109,26 +92,26 @@ class PredictorCoefficients:
         extrapolated (with a warning: the paper cautions about critical-velocity effects).
     """
 
-    mu_v_breakpoints: tuple = (100.0, 300.0)
-    mu_v_slopes: tuple = (0.0, 0.0041, 0.002)
-    mu_v_intercepts: tuple = (0.0, -0.41, 0.22)
-    beta_v_breakpoints: tuple = (100.0, 350.0)
-    beta_v_slopes: tuple = (0.0003, 0.0035, 0.0021)
-    beta_v_intercepts: tuple = (0.0, -0.32, 0.17)
-    mu_lam_a: float = 1.08
-    mu_lam_b: float = 0.003
-    mu_lam_c: float = 0.07
-    beta_lam_c1: float = 3.91
-    beta_lam_c2: float = -6.94
-    beta_lam_c3: float = 5.09
-    mu_char_high: float = 1.4397
-    mu_char_mid: float = 1.1994
-    beta_char_mid: float = 0.1187
-    v_char: float = 400.0
-    lam_mid: float = 0.632
-    lam_high: float = 0.99
+    mu_v_breakpoints: tuple = paper.EQ17["breakpoints"]
+    mu_v_slopes: tuple = paper.EQ17["slopes"]
+    mu_v_intercepts: tuple = paper.EQ17["intercepts"]
+    beta_v_breakpoints: tuple = paper.EQ18["breakpoints"]
+    beta_v_slopes: tuple = paper.EQ18["slopes"]
+    beta_v_intercepts: tuple = paper.EQ18["intercepts"]
+    mu_lam_a: float = paper.EQ21["a"]
+    mu_lam_b: float = paper.EQ21["b"]
+    mu_lam_c: float = paper.EQ21["c"]
+    beta_lam_c1: float = paper.EQ22["c1"]
+    beta_lam_c2: float = paper.EQ22["c2"]
+    beta_lam_c3: float = paper.EQ22["c3"]
+    mu_char_high: float = paper.MU_CHAR_HIGH
+    mu_char_mid: float = paper.MU_CHAR_MID
+    beta_char_mid: float = paper.BETA_CHAR_MID
+    v_char: float = paper.V_CHAR_KMH
+    lam_mid: float = paper.LAM_MID
+    lam_high: float = paper.LAM_HIGH
     v_min: float = 0.0
-    v_max: float = 500.0
+    v_max: float = paper.V_MAX_KMH
 
     def __post_init__(self):
         for f in fields(self):
@@ -172,6 +155,34 @@ class PredictorCoefficients:
         if missing:
             raise ValueError(f"missing PredictorCoefficients keys: {missing}")
         return cls(**d)
+
+    def to_table(self):
+        """The coefficients as a tidy DataFrame, one row per number: ``name``, ``index`` (the position within
+        a tuple-valued field, -1 for a scalar field) and ``value`` (units vary by field, see above)."""
+        import pandas as pd
+
+        rows = []
+        for name, value in self.to_dict().items():
+            if isinstance(value, list):
+                rows += [{"name": name, "index": i, "value": float(x)} for i, x in enumerate(value)]
+            else:
+                rows.append({"name": name, "index": -1, "value": float(value)})
+        df = pd.DataFrame(rows)
+        df["index"] = df["index"].astype("int64")
+        return df
+
+    @classmethod
+    def from_table(cls, df) -> PredictorCoefficients:
+        """Inverse of :meth:`to_table`."""
+        out: dict = {}
+        for name, g in df.groupby("name", sort=False):
+            g = g.sort_values("index")
+            out[name] = float(g["value"].iloc[0]) if (g["index"] < 0).all() else [float(x) for x in g["value"]]
+        return cls.from_dict(out)
+
+
+#: Units of :meth:`PredictorCoefficients.to_table`.
+COEFFICIENT_UNITS = {"name": "-", "index": "-", "value": "varies"}
 
 
 def _check_piecewise(breakpoints, slopes, intercepts, name: str = "piecewise") -> None:
@@ -237,15 +248,22 @@ def _check_scalar_v(v, coef) -> float:
 # =========================================================================== index definitions
 
 
-def _ratio(num, den, name: str):
-    num, den = np.asarray(num, dtype=float), np.asarray(den, dtype=float)
-    if np.any(den == 0):
-        raise ValueError(f"{name}: the normalising difference is zero, the index is undefined")
-    r = num / den
+def _ratio(num, den, name: str, min_denominator: float | None = None):
+    """num/den; a zero denominator raises, or with ``min_denominator`` every |den| <= it gives NaN."""
+    num, den = np.broadcast_arrays(np.asarray(num, dtype=float), np.asarray(den, dtype=float))
+    if min_denominator is None:
+        if np.any(den == 0):
+            raise ValueError(f"{name}: the normalising difference is zero, the index is undefined")
+        r = num / den
+    else:
+        # A grid's normalising difference can be noise (μ(400, λ) - 1 near λ = 0): left out, not divided.
+        r = np.full(num.shape, np.nan)
+        ok = np.abs(den) > min_denominator
+        r[ok] = num[ok] / den[ok]
     return r[()] if r.ndim == 0 else r
 
 
-def speed_index_mu(mu_v, mu_400):
+def speed_index_mu(mu_v, mu_400, *, min_denominator: float | None = None):
     """Location-speed index I_μv = (μ(v, λ) − 1)/(μ(400, λ) − 1), paper Eq. 15.
 
     Uses μ(0, λ) = 1 (no dynamic effect at rest).
@@ -256,43 +274,53 @@ def speed_index_mu(mu_v, mu_400):
         Location parameter at speed v [-].
     mu_400 : array_like
         Location parameter at the normalising speed 400 km/h, same λ [-].
+    min_denominator : float, optional
+        Where the normalising difference is at most this in magnitude the index is NaN; by default a zero
+        difference raises ``ValueError``.
     """
-    return _ratio(np.asarray(mu_v, dtype=float) - 1.0, np.asarray(mu_400, dtype=float) - 1.0, "speed_index_mu")
+    return _ratio(np.asarray(mu_v, dtype=float) - 1.0, np.asarray(mu_400, dtype=float) - 1.0, "speed_index_mu",
+                  min_denominator)
 
 
-def speed_index_beta(beta_v, beta_400):
+def speed_index_beta(beta_v, beta_400, *, min_denominator: float | None = None):
     """Scale-speed index I_βv = β(v, λ)/β(400, λ), paper Eq. 16 (β(0, λ) = 0).
 
     Parameters
     ----------
     beta_v, beta_400 : array_like
         Scale parameters at speed v and at 400 km/h, same λ [-].
+    min_denominator : float, optional
+        As :func:`speed_index_mu`.
     """
-    return _ratio(beta_v, beta_400, "speed_index_beta")
+    return _ratio(beta_v, beta_400, "speed_index_beta", min_denominator)
 
 
-def irregularity_index_mu(mu_lam, mu_0632, mu_099):
+def irregularity_index_mu(mu_lam, mu_0632, mu_099, *, min_denominator: float | None = None):
     """Location-irregularity index I_μλ = (μ(v, λ) − μ(v, 0.632))/(μ(v, 0.99) − μ(v, 0.632)), Eq. 19.
 
     Parameters
     ----------
     mu_lam, mu_0632, mu_099 : array_like
         Location parameters at λ, at λ = 0.632 and at λ = 0.99, same speed [-].
+    min_denominator : float, optional
+        As :func:`speed_index_mu`.
     """
     mu_0632 = np.asarray(mu_0632, dtype=float)
     return _ratio(np.asarray(mu_lam, dtype=float) - mu_0632, np.asarray(mu_099, dtype=float) - mu_0632,
-                  "irregularity_index_mu")
+                  "irregularity_index_mu", min_denominator)
 
 
-def irregularity_index_beta(beta_lam, beta_0632):
+def irregularity_index_beta(beta_lam, beta_0632, *, min_denominator: float | None = None):
     """Scale-irregularity index I_βλ = β(v, λ)/β(v, 0.632), paper Eq. 20 (β(v, 0) = 0).
 
     Parameters
     ----------
     beta_lam, beta_0632 : array_like
         Scale parameters at λ and at λ = 0.632, same speed [-].
+    min_denominator : float, optional
+        As :func:`speed_index_mu`.
     """
-    return _ratio(beta_lam, beta_0632, "irregularity_index_beta")
+    return _ratio(beta_lam, beta_0632, "irregularity_index_beta", min_denominator)
 
 
 # =========================================================================== functional forms
@@ -323,7 +351,7 @@ def piecewise_linear(v, breakpoints, slopes, intercepts):
     return out[()] if out.ndim == 0 else out
 
 
-def linear_exponential(lam, a, b, c, lam0=0.632):
+def linear_exponential(lam, a, b, c, lam0=paper.LAM_MID):
     """I_μλ = a(λ − λ₀) + b·exp((λ − λ₀)/c), the form of paper Eq. 21 [-].
 
     Finite for every λ in [0, 1]; at λ = 1 the paper's exponential term is 0.003·e^5.26 ≈ 0.58.
@@ -630,415 +658,3 @@ def cdf_crossing(v, coef: PredictorCoefficients | None = None, a=0.0, b=1.0, ref
     k = change[0]
     x = optimize.brentq(lambda t: float(diff(t)), grid[k], grid[k + 1], xtol=1e-12)
     return CdfCrossing(p=float(gumbel_cdf(x, mu_ref, beta_ref)), phi=float(x))
-
-
-# =========================================================================== fitting
-
-
-def _as_xy(x, y, xname: str, yname: str, min_n: int):
-    x = np.asarray(x, dtype=float).ravel()
-    y = np.asarray(y, dtype=float).ravel()
-    if x.size != y.size:
-        raise ValueError(f"{xname} and {yname} must have the same length, got {x.size} and {y.size}")
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
-        raise ValueError(f"{xname} and {yname} must be finite (no NaN)")
-    if x.size < min_n:
-        raise ValueError(f"need at least {min_n} ({xname}, {yname}) points, got {x.size}")
-    return x, y
-
-
-def _r2(y: np.ndarray, sse: float) -> float:
-    """R² = 1 − SSE/SST with SST about the mean of y (also for fits through the origin)."""
-    sst = float(np.sum((y - y.mean()) ** 2))
-    return 1.0 - sse / sst if sst > 0 else float("nan")
-
-
-def _lstsq(X: np.ndarray, y: np.ndarray):
-    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
-    sse = float(np.sum((X @ coef - y) ** 2))
-    return coef, sse
-
-
-@dataclass(frozen=True)
-class PiecewiseLinearFit:
-    """Least-squares piecewise-linear speed index (form of paper Eqs. 17–18).
-
-    Attributes
-    ----------
-    breakpoints : tuple of float
-        [km h⁻¹].
-    slopes, intercepts : tuple of float
-        Per segment [h km⁻¹] and [-].
-    first_segment : str
-        Constraint on segment 0 (``"zero"``, ``"through_origin"``, ``"free"``).
-    continuous : bool
-        Whether adjacent segments were forced to meet at the breakpoints.
-    sse, r2 : float
-        Residual sum of squares and R² (about the mean) of the index [-].
-    n : int
-        Number of points.
-    """
-
-    breakpoints: tuple
-    slopes: tuple
-    intercepts: tuple
-    first_segment: str
-    continuous: bool
-    sse: float
-    r2: float
-    n: int
-
-    def __call__(self, v):
-        """Evaluate the fitted index at speed(s) v [km h⁻¹]."""
-        return piecewise_linear(v, self.breakpoints, self.slopes, self.intercepts)
-
-
-def _first_columns(v: np.ndarray, mode: str) -> list[np.ndarray]:
-    """Design columns (intercept, slope) of segment 0 for a first-segment constraint."""
-    if mode == "zero":
-        return []
-    if mode == "through_origin":
-        return [v]
-    return [np.ones_like(v), v]
-
-
-def _piecewise_design(v, bp, mode, continuous):
-    """Design matrix and a map from its coefficients to per-segment (slopes, intercepts)."""
-    seg = np.searchsorted(bp, v, side="left")
-    k = bp.size
-    if continuous:
-        cols = _first_columns(v, mode) + [np.maximum(v - b, 0.0) for b in bp]
-    else:
-        m0 = (seg == 0).astype(float)
-        cols = [c * m0 for c in _first_columns(v, mode)]
-        for j in range(1, k + 1):
-            m = (seg == j).astype(float)
-            cols += [m, m * v]
-    n0 = len(_first_columns(v, mode))
-
-    def to_segments(beta):
-        if mode == "zero":
-            s0, i0 = 0.0, 0.0
-        elif mode == "through_origin":
-            s0, i0 = beta[0], 0.0
-        else:
-            i0, s0 = beta[0], beta[1]
-        slopes, intercepts = [s0], [i0]
-        for j in range(k):
-            if continuous:
-                # each hinge (v − b_j)₊ adds its slope and keeps the line continuous at b_j
-                slopes.append(slopes[-1] + beta[n0 + j])
-                intercepts.append(intercepts[-1] - beta[n0 + j] * bp[j])
-            else:
-                intercepts.append(beta[n0 + 2 * j])
-                slopes.append(beta[n0 + 2 * j + 1])
-        return tuple(float(s) for s in slopes), tuple(float(i) for i in intercepts)
-
-    return np.column_stack(cols) if cols else np.zeros((v.size, 0)), seg, to_segments
-
-
-def _piecewise_lsq(v, y, bp, mode, continuous):
-    """(sse, slopes, intercepts) for fixed breakpoints, or None when a segment is underdetermined."""
-    X, seg, to_segments = _piecewise_design(v, bp, mode, continuous)
-    if not continuous:
-        need0 = {"zero": 0, "through_origin": 1, "free": 2}[mode]
-        counts = [np.unique(v[seg == j]).size for j in range(bp.size + 1)]
-        if counts[0] < need0 or any(cnt < 2 for cnt in counts[1:]):
-            return None
-    if X.shape[1] and np.linalg.matrix_rank(X) < X.shape[1]:
-        return None
-    beta, sse = _lstsq(X, y) if X.shape[1] else (np.zeros(0), float(np.sum(y**2)))
-    return (sse, *to_segments(beta))
-
-
-def fit_piecewise_linear(v, I, breakpoints, first_segment: str = "zero", *, continuous: bool = False,
-                         optimise_breakpoints: bool = False, candidates=None) -> PiecewiseLinearFit:
-    """Least-squares piecewise-linear speed index I(v), the form of paper Eqs. 17–18.
-
-    Segment 0 ([0, b₁]) is constrained by ``first_segment``: ``"zero"`` (I ≡ 0, Eq. 17, where the
-    dynamic effect below 100 km/h is neglected), ``"through_origin"`` (I = s₀v, Eq. 18, since
-    β(0, λ) = 0), or ``"free"``. The other segments are free lines, fitted independently to
-    their own points unless ``continuous`` forces adjacent segments to meet at the breakpoints
-    (the printed Eqs. 17–18 happen to be continuous).
-
-    Parameters
-    ----------
-    v : array_like
-        Speeds ≥ 0 [km h⁻¹].
-    I : array_like
-        Index values at those speeds [-] (e.g. from :func:`speed_index_mu`), same length.
-    breakpoints : sequence of float or int
-        Breakpoints [km h⁻¹]; with ``optimise_breakpoints`` only their number is used (an int
-        is accepted).
-    first_segment : {"zero", "through_origin", "free"}
-        Constraint on segment 0.
-    continuous : bool
-        Force continuity at the breakpoints (hinge basis) instead of independent segments.
-    optimise_breakpoints : bool
-        Choose the breakpoints that minimise SSE by exhaustive search over ``candidates``.
-    candidates : array_like, optional
-        Candidate breakpoints [km h⁻¹]; by default the distinct speeds in ``v`` except the
-        largest. With independent segments SSE only changes when a breakpoint passes a data
-        speed, so the data speeds are the complete candidate set; with ``continuous`` a finer
-        grid can lower SSE further. Prefer ``continuous=True`` for the search: with independent
-        segments the data speed at a kink of continuous data lies on both lines, so breakpoints
-        one data speed apart fit equally well and the search cannot tell them apart.
-
-    Returns
-    -------
-    PiecewiseLinearFit
-
-    Raises
-    ------
-    ValueError
-        For mismatched or non-finite input, an unknown ``first_segment``, or a segment with
-        too few distinct speeds to fit.
-    """
-    if first_segment not in FIRST_SEGMENT_MODES:
-        raise ValueError(f"first_segment must be one of {FIRST_SEGMENT_MODES}, got {first_segment!r}")
-    v, y = _as_xy(v, I, "v", "I", 3)
-    _check_v(v)
-
-    if optimise_breakpoints:
-        k = int(breakpoints) if np.ndim(breakpoints) == 0 else len(breakpoints)
-        cand = np.unique(v)[:-1] if candidates is None else np.unique(np.asarray(candidates, dtype=float))
-        cand = cand[cand > 0]
-        n_combos = sum(1 for _ in itertools.combinations(range(cand.size), k)) if cand.size < 60 else None
-        if n_combos is None or n_combos > 200_000:
-            raise ValueError(f"too many breakpoint combinations for {cand.size} candidates; pass fewer candidates")
-        best = None
-        for combo in itertools.combinations(cand, k):
-            res = _piecewise_lsq(v, y, np.asarray(combo), first_segment, continuous)
-            if res is not None and (best is None or res[0] < best[1][0]):
-                best = (np.asarray(combo), res)
-        if best is None:
-            raise ValueError("no breakpoint combination leaves every segment with enough distinct speeds")
-        bp, (sse, slopes, intercepts) = best
-    else:
-        bp = np.asarray(breakpoints, dtype=float).ravel()
-        _check_piecewise(bp, [0] * (bp.size + 1), [0] * (bp.size + 1), name="breakpoints")
-        res = _piecewise_lsq(v, y, bp, first_segment, continuous)
-        if res is None:
-            raise ValueError(
-                f"breakpoints {bp.tolist()} leave a segment with too few distinct speeds "
-                f"(a free segment needs 2, a through-origin first segment 1)"
-            )
-        sse, slopes, intercepts = res
-    return PiecewiseLinearFit(tuple(float(b) for b in bp), slopes, intercepts, first_segment, bool(continuous),
-                              sse, _r2(y, sse), v.size)
-
-
-def _fit_exp_separable(x, y, basis, sign, scale_range):
-    """Least squares of y = basis·θ + A·exp(sign·x/s) by variable projection on s.
-
-    For fixed s the model is linear in (θ, A), so only the scale s is searched: a log grid
-    followed by a bounded scalar refinement. Returns (theta, A, s, sse).
-    """
-    def solve(log_s):
-        e = np.exp(sign * x / np.exp(log_s))
-        norm = np.max(np.abs(e))  # keep the exponential column O(1) for a well-conditioned lstsq
-        if not np.isfinite(norm) or norm == 0.0:
-            return np.inf, None, None  # scale so extreme that the column under- or overflows
-        X = np.column_stack(basis + [e / norm])
-        coef, sse = _lstsq(X, y)
-        return sse, coef[:-1], coef[-1] / norm
-
-    lo, hi = np.log(scale_range[0]), np.log(scale_range[1])
-    grid = np.linspace(lo, hi, 241)
-    sses = np.array([solve(g)[0] for g in grid])
-    i = int(np.argmin(sses))
-    bracket = (grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)])
-    res = optimize.minimize_scalar(lambda g: solve(g)[0], bounds=bracket, method="bounded",
-                                   options={"xatol": 1e-10})
-    log_s = res.x if res.fun <= sses[i] else grid[i]
-    sse, theta, amp = solve(log_s)
-    return theta, amp, float(np.exp(log_s)), sse
-
-
-@dataclass(frozen=True)
-class LinearExponentialFit:
-    """Least-squares I_μλ = a(λ − λ₀) + b·exp((λ − λ₀)/c), form of paper Eq. 21.
-
-    Attributes
-    ----------
-    a, b, c : float
-        Coefficients [-].
-    lam0 : float
-        Centre λ₀ [-].
-    sse, r2 : float
-        Residual sum of squares and R² of the index [-].
-    n : int
-        Number of points.
-    """
-
-    a: float
-    b: float
-    c: float
-    lam0: float
-    sse: float
-    r2: float
-    n: int
-
-    def __call__(self, lam):
-        return linear_exponential(lam, self.a, self.b, self.c, self.lam0)
-
-
-def fit_linear_exponential(lam, I, lam0: float = 0.632, c_range=(1e-3, 10.0)) -> LinearExponentialFit:
-    """Fit the location-irregularity index of paper Eq. 21 (a, b, c) by least squares.
-
-    Parameters
-    ----------
-    lam : array_like
-        Track-spectrum cumulative probabilities [-].
-    I : array_like
-        Index values I_μλ [-] (e.g. from :func:`irregularity_index_mu`).
-    lam0 : float
-        Centre of the form, the characteristic λ = 0.632 [-].
-    c_range : (float, float)
-        Search range of the exponential scale c [-].
-
-    Returns
-    -------
-    LinearExponentialFit
-    """
-    lam, y = _as_xy(lam, I, "lam", "I", 4)
-    x = lam - lam0
-    (a,), b, c, sse = _fit_exp_separable(x, y, [x], +1.0, c_range)
-    return LinearExponentialFit(float(a), float(b), c, float(lam0), sse, _r2(y, sse), lam.size)
-
-
-@dataclass(frozen=True)
-class CubicFit:
-    """Least-squares I_βλ = c₁λ + c₂λ² + c₃λ³, form of paper Eq. 22.
-
-    Attributes
-    ----------
-    c1, c2, c3 : float
-        Coefficients [-].
-    sse, r2 : float
-        Residual sum of squares and R² (about the mean, although the fit has no intercept).
-    n : int
-        Number of points.
-    """
-
-    c1: float
-    c2: float
-    c3: float
-    sse: float
-    r2: float
-    n: int
-
-    def __call__(self, lam):
-        return cubic_through_origin(lam, self.c1, self.c2, self.c3)
-
-
-def fit_cubic_through_origin(lam, I) -> CubicFit:
-    """Fit the scale-irregularity index of paper Eq. 22 by linear least squares.
-
-    The cubic has no constant term because β(v, 0) = 0 makes I_βλ(0) = 0 (Eq. 20).
-
-    Parameters
-    ----------
-    lam : array_like
-        Track-spectrum cumulative probabilities [-].
-    I : array_like
-        Index values I_βλ [-] (e.g. from :func:`irregularity_index_beta`).
-    """
-    lam, y = _as_xy(lam, I, "lam", "I", 4)
-    (c1, c2, c3), sse = _lstsq(np.column_stack([lam, lam**2, lam**3]), y)
-    return CubicFit(float(c1), float(c2), float(c3), sse, _r2(y, sse), lam.size)
-
-
-@dataclass(frozen=True)
-class BoundaryFit:
-    """Least-squares boundary λ = a·exp(−v/b) + c, form of paper Eqs. 13–14.
-
-    Attributes
-    ----------
-    a : float
-        Amplitude [-].
-    b : float
-        Decay speed [km h⁻¹].
-    c : float
-        Offset [-] (0 unless fitted).
-    sse, r2 : float
-        Residual sum of squares and R² in λ [-].
-    n : int
-        Number of crossing points used.
-    v_cross, lam_cross : tuple of float
-        The crossing speeds [km h⁻¹] and their λ [-] the curve was fitted to.
-    """
-
-    a: float
-    b: float
-    c: float
-    sse: float
-    r2: float
-    n: int
-    v_cross: tuple
-    lam_cross: tuple
-
-    def __call__(self, v):
-        return boundary_lambda(v, self.a, self.b, self.c)
-
-
-def _first_crossing(v: np.ndarray, y: np.ndarray, threshold: float):
-    """Speed where y(v) first rises through threshold, linearly interpolated; None if it does not."""
-    above = y >= threshold
-    if above[0] or not above.any():
-        return None  # dynamic already at the lowest speed, or never: the crossing is not bracketed
-    j = int(np.argmax(above))
-    return v[j - 1] + (threshold - y[j - 1]) * (v[j] - v[j - 1]) / (y[j] - y[j - 1])
-
-
-def fit_boundary(v, lam, values, threshold: float, *, fit_offset: bool = False,
-                 b_range=(1.0, 1.0e4)) -> BoundaryFit:
-    """Quasi-static/dynamic boundary from a (λ, v) grid of μ or β, form of paper Eqs. 13–14.
-
-    For each λ the speed where ``values`` first rises through ``threshold`` (μ = 1.01 for
-    Eq. 13, β = 0.01 for Eq. 14) is found by linear interpolation in v; λ = a·exp(−v/b) + c is
-    then fitted to those (v, λ) points by least squares in λ. Rows that never cross, or are
-    already above the threshold at the lowest speed, have no bracketed crossing and are left out.
-
-    Parameters
-    ----------
-    v : array_like
-        Strictly increasing speeds of the grid columns [km h⁻¹].
-    lam : array_like
-        λ of the grid rows [-].
-    values : array_like
-        Grid of μ or β, shape (len(lam), len(v)) [-].
-    threshold : float
-        Level that defines the boundary [-].
-    fit_offset : bool
-        Fit c as well (Eq. 14) instead of fixing c = 0 (Eq. 13).
-    b_range : (float, float)
-        Search range of the decay speed b [km h⁻¹].
-
-    Returns
-    -------
-    BoundaryFit
-
-    Raises
-    ------
-    ValueError
-        For a malformed grid or too few crossings to fit.
-    """
-    v = np.asarray(v, dtype=float).ravel()
-    lam = np.asarray(lam, dtype=float).ravel()
-    values = np.asarray(values, dtype=float)
-    if values.shape != (lam.size, v.size):
-        raise ValueError(f"values must have shape (len(lam), len(v)) = {(lam.size, v.size)}, got {values.shape}")
-    if v.size < 2 or np.any(np.diff(v) <= 0):
-        raise ValueError("v must hold at least 2 strictly increasing speeds [km/h]")
-    if not np.all(np.isfinite(values)):
-        raise ValueError("values must be finite (no NaN)")
-    pts = [(vc, lk) for lk, row in zip(lam, values) if (vc := _first_crossing(v, row, threshold)) is not None]
-    n_par = 3 if fit_offset else 2
-    if len(pts) <= n_par:
-        raise ValueError(f"only {len(pts)} lam rows cross threshold={threshold}; need more than {n_par}")
-    vc, lc = (np.array(t) for t in zip(*pts))
-    basis = [np.ones_like(vc)] if fit_offset else []
-    theta, a, b, sse = _fit_exp_separable(vc, lc, basis, -1.0, b_range)
-    c = float(theta[0]) if fit_offset else 0.0
-    return BoundaryFit(float(a), b, c, sse, _r2(lc, sse), vc.size, tuple(vc.tolist()), tuple(lc.tolist()))

@@ -4,7 +4,7 @@ A *variant* is one reading (the printed primary stiffness, per-rail layer values
 a name, a description and overrides of the model sections (or a ``combine`` of other variants).  Each is
 run over a compact design of (v, λ, seed) and compared with the paper's characteristic values:
 μ(400, 0.99) = 1.4397, μ(400, 0.632) = 1.1994, β(400, 0.632) = 0.1187 (the characteristic points of
-Eqs. 23-24), and the smooth-rail value μ(400, 0) ≈ 1.036 that Eq. 23 implies.
+Eqs. 23-24), and the smooth-rail value μ(400, 0) = 1.0354 that Eq. 23 gives with the printed coefficients.
 
 Pure table functions; the workflow (``workflow/rules/sensitivity.smk``) runs them.  Nothing here imports
 numba or matplotlib; the figure is :func:`vtdaf.figures.fig_sensitivity`.
@@ -18,19 +18,23 @@ import re
 import numpy as np
 import pandas as pd
 
+from vtdaf import paper
 from vtdaf.stats import fidelity
+from vtdaf.stats.predictor import predict_mu
 from vtdaf.model.params import ConfigError, ModelConfig, from_dict, merge_overrides
-from vtdaf.workflow_support import WILDCARD_PATTERNS, number_name
+from vtdaf.model.naming import WILDCARD_PATTERNS, number_name
 
 #: Most combinations of options (variants with ``combine``) the study runs: each one costs a full design.
 MAX_COMBINATIONS = 5
 
-#: Characteristic values of the paper (v [km/h], λ [-], quantity, value, where).
+#: Characteristic values of the paper (v [km/h], λ [-], quantity, value, where): the points of Eqs. 23-24 and
+#: the smooth-rail μ(400, 0) that Eq. 23 gives with the printed coefficients (not printed itself).
 PAPER_TARGETS = (
-    (400.0, 0.632, "mu", 1.1994, "Eq. 23 characteristic mu(400, 0.632)"),
-    (400.0, 0.99, "mu", 1.4397, "Eq. 23 characteristic mu(400, 0.99)"),
-    (400.0, 0.632, "beta", 0.1187, "Eq. 24 characteristic beta(400, 0.632)"),
-    (400.0, 0.0, "mu", 1.036, "Eq. 23 at lam = 0 (smooth rail) mu(400, 0)"),
+    (paper.V_CHAR_KMH, paper.LAM_MID, "mu", paper.MU_CHAR_MID, "Eq. 23 characteristic mu(400, 0.632)"),
+    (paper.V_CHAR_KMH, paper.LAM_HIGH, "mu", paper.MU_CHAR_HIGH, "Eq. 23 characteristic mu(400, 0.99)"),
+    (paper.V_CHAR_KMH, paper.LAM_MID, "beta", paper.BETA_CHAR_MID, "Eq. 24 characteristic beta(400, 0.632)"),
+    (paper.V_CHAR_KMH, 0.0, "mu", round(float(predict_mu(paper.V_CHAR_KMH, 0.0)), 4),
+     "Eq. 23 at lam = 0 (smooth rail) mu(400, 0)"),
 )
 
 #: Shapes the paper's fits imply, compared where the design has the points: the speed index of Eq. 15,
@@ -41,8 +45,8 @@ LOW_SPEED_KMH = 100.0
 #: rows that summarise those cells per variant (:mod:`vtdaf.stats.fidelity`).
 SURFACE_TARGET = "Eqs. 23-24 surface cell"
 SURFACE_SUMMARY = "Eqs. 23-24 surface summary"
-LAM_GROWTH = (0.632, 0.99)
-GROWTH_PAPER = (1.4397 - 1.0) / (1.1994 - 1.0)
+LAM_GROWTH = (paper.LAM_MID, paper.LAM_HIGH)
+GROWTH_PAPER = (paper.MU_CHAR_HIGH - 1.0) / (paper.MU_CHAR_MID - 1.0)
 
 RUN_COLUMNS = ["variant", "description", "v_kmh", "lam", "seed", "n", "mean", "sd", "mu", "beta", "r2"]
 RUN_UNITS = {"variant": "-", "description": "-", "v_kmh": "km/h", "lam": "-", "seed": "-", "n": "-",

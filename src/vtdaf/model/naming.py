@@ -1,0 +1,44 @@
+"""Names of scenarios and irregularity samples, as they appear in file names and logs, and of the
+monitored fasteners in a history table's columns.
+
+One spelling per number: ``f"{x:g}"`` (6 significant digits, no trailing zeros), so 400 and 400.0 name the
+same file.  Light on purpose (no numpy, no numba): the workflow's Snakefile imports it to build its file
+names before any compiled code is loaded.
+"""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["WILDCARD_PATTERNS", "number_name", "scenario_id", "sample_name", "monitored_fasteners"]
+
+#: The canonical spellings :func:`number_name` writes (no trailing zeros, no exponent, no leading zeros), as
+#: regular expressions; the workflow uses them as Snakemake ``wildcard_constraints`` so that ``v400`` and
+#: ``v400.0`` never name two files.
+WILDCARD_PATTERNS = {
+    "v": r"(0|[1-9][0-9]*)(\.[0-9]*[1-9])?",
+    "lam": r"0(\.[0-9]*[1-9])?",
+    "seed": r"0|[1-9][0-9]*",
+}
+
+
+def number_name(x: float) -> str:
+    """The name a speed [km/h] or a λ [-] takes in file names: ``f"{x:g}"``."""
+    return f"{float(x):g}"
+
+
+def scenario_id(v_kmh: float, lam: float, seed: int) -> str:
+    """Stable file stem of a scenario, e.g. ``v400_lam0.632_s0`` (400 and 400.0 give the same name)."""
+    return f"v{number_name(v_kmh)}_lam{number_name(lam)}_s{int(seed)}"
+
+
+def sample_name(lam: float, seed: int) -> str:
+    """File stem of an irregularity sample, e.g. ``lam0.632_s0``."""
+    return f"lam{number_name(lam)}_s{int(seed)}"
+
+
+def monitored_fasteners(history_df) -> list[int]:
+    """Indices of the fasteners a history table monitors, from its ``f<i>_...`` column names (the names of
+    :func:`vtdaf.model.simulate.history_columns`)."""
+    found = {int(m.group(1)) for c in history_df.columns if (m := re.fullmatch(r"f(\d+)_.*", c))}
+    return sorted(found)

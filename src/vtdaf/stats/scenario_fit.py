@@ -1,0 +1,60 @@
+"""One scenario end to end: its run, its DAF sample (paper Eq. 11) and the Gumbel fit of that sample
+(Eq. 12), with the figures ``vtdaf scenario`` prints."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from vtdaf.model.naming import scenario_id
+from vtdaf.model.scenario import Reference, check_scenario, daf_table, irregularity, reference
+from vtdaf.model.simulate import DynamicRun, Model, run_dynamic
+from vtdaf.stats import extremes
+
+__all__ = ["ScenarioResult", "run_scenario"]
+
+
+@dataclass
+class ScenarioResult:
+    v_kmh: float
+    lam: float
+    seed: int
+    run: DynamicRun
+    reference: Reference
+    daf: pd.DataFrame
+    fit: extremes.GumbelFit
+    stats: dict
+
+    def summary(self) -> dict:
+        """The figures ``vtdaf scenario`` prints (SI units converted as the key names say)."""
+        in_stretch = self.daf["fastener"].unique()
+        r = self.run
+        return {
+            "v_kmh": self.v_kmh, "lam": self.lam, "seed": self.seed,
+            "n": int(self.stats["n"]), "mean": float(self.stats["mean"]), "sd": float(self.stats["sd"]),
+            "skew": float(self.stats["skew"]), "mu": float(self.fit.mu), "beta": float(self.fit.beta),
+            "r2_gumbel": float(self.fit.r2),
+            "wheel_force_max_kN": float(r.wheel_force_max_N) / 1e3, "wheel_force_min_kN": float(r.wheel_force_min_N) / 1e3,
+            "rail_disp_max_mm": float(r.rail_disp_max_m) * 1e3,
+            "stress_max_kPa": float(np.max(np.maximum(r.peak_front_Pa[in_stretch], r.peak_rear_Pa[in_stretch]))) / 1e3,
+            "base_disp_max_mm": float(np.max(r.base_disp_max_m[in_stretch])) * 1e3,
+            "base_vel_max_mm_s": float(np.max(r.base_vel_max_m_s[in_stretch])) * 1e3,
+            "base_acc_max_m_s2": float(np.max(r.base_acc_max_m_s2[in_stretch])),
+            "reference": self.reference.method, "steps": int(r.n_steps), "dt_s": r.dt_s, "wall_s": r.wall_s,
+        }
+
+
+def run_scenario(model: Model, v_kmh: float, lam: float, seed: int, ref: Reference | None = None) -> ScenarioResult:
+    """Run one scenario end to end.  ``ref`` may be passed in when it does not depend on lambda."""
+    v_kmh, lam, seed = check_scenario(v_kmh, lam, seed)
+    cfg = model.cfg
+    _, eta = irregularity(cfg, model.track.length_m, lam, seed)
+    run = run_dynamic(model, v_kmh, eta, cfg.irregularity.dx_m, label=f"scenario {scenario_id(v_kmh, lam, seed)}")
+    if ref is None:
+        ref = reference(model, lam, seed)
+    daf = daf_table(model, run, ref, v_kmh, lam, seed)
+    sample = daf["daf"].to_numpy()
+    fit = extremes.fit_gumbel_lsq(sample)
+    return ScenarioResult(v_kmh, lam, seed, run, ref, daf, fit, extremes.describe(sample))
