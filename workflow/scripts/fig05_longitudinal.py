@@ -4,8 +4,9 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
-from vtdaf.model.analytical import laminated_beam_stress, laminated_track_properties
+from vtdaf.model.analytical import laminated_beam_stress
 from vtdaf.model.simulate import build_model, static_passage_kPa
+from vtdaf.model.track import laminated_track_properties
 
 history = io.read_table(snakemake.input.history, kind="history")
 peaks = io.read_table(snakemake.input.peaks, kind="peaks")

@@ -2,13 +2,14 @@
 
 * :func:`laminated_beam_stress`: paper Eqs. 9-10, the foundation stress under a slab track taken as one
   beam on a Winkler foundation (after the paper's ref. [41]).
+
+Pure functions of numbers: nothing here knows a configuration (the configured track's k, EI and b of
+Eq. 9 are :func:`vtdaf.model.track.laminated_track_properties`).
 """
 
 from __future__ import annotations
 
 import numpy as np
-
-from vtdaf.model.params import ModelConfig
 
 
 def winkler_xi(k_N_m2: float, ei_N_m2: float) -> float:
@@ -41,12 +42,3 @@ def laminated_beam_stress(x_m, loads_N, load_x_m, k_N_m2: float, ei_N_m2: float,
         out += w * xi / (2.0 * width_m) * np.exp(-r) * (np.cos(r) + np.sin(r))
     return out
 
-
-def laminated_track_properties(cfg: ModelConfig) -> dict:
-    """Whole-track k, EI and b of Eq. 9 for a configuration: subgrade stiffness per metre of track, slab and
-    base bending stiffnesses added (a laminated beam without composite action), base width."""
-    from vtdaf.model.track import per_rail_beams
-
-    beams = per_rail_beams(cfg)  # the one-rail model carries half of each: the whole track is twice that
-    return {"k_N_m2": 2.0 * cfg.subgrade.stiffness_N_m2 * beams.layer_factor,
-            "ei_N_m2": 2.0 * (beams.slab_ei_N_m2 + beams.base_ei_N_m2), "width_m": cfg.base.width_m}

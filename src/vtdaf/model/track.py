@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import eigh
 
+from vtdaf.model.analytical import winkler_xi
 from vtdaf.model.params import ModelConfig
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)  # exact for degree-7 polynomials (cubic x cubic)
@@ -144,8 +145,6 @@ def sine_overlap(modes: SineModes, lo, hi) -> np.ndarray:
 def characteristic_length_m(ei: float, k: float) -> float:
     """Characteristic length (4 EI / k)^(1/4) [m] of a beam of EI [N m^2] on a Winkler bed k [N/m^2]
     (paper Eq. 10: 1 / xi); the deflection under a point load decays as exp(-x / l) cos(x / l)."""
-    from vtdaf.model.analytical import winkler_xi
-
     return 1.0 / winkler_xi(k, ei)
 
 
@@ -414,3 +413,11 @@ def build_track(cfg: ModelConfig) -> TrackModel:
         slab_width_m=s.width_m * share,
         base_width_m=b.width_m * share,
     )
+
+
+def laminated_track_properties(cfg: ModelConfig) -> dict:
+    """Whole-track k, EI and b of Eq. 9 for a configuration: subgrade stiffness per metre of track, slab and
+    base bending stiffnesses added (a laminated beam without composite action), base width."""
+    beams = per_rail_beams(cfg)  # the one-rail model carries half of each: the whole track is twice that
+    return {"k_N_m2": 2.0 * cfg.subgrade.stiffness_N_m2 * beams.layer_factor,
+            "ei_N_m2": 2.0 * (beams.slab_ei_N_m2 + beams.base_ei_N_m2), "width_m": cfg.base.width_m}
