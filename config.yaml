@@ -8,6 +8,8 @@ grid:
   speeds_kmh: [5, 50, 100, 150, 200, 250, 300, 350, 400, 450, 500]   # train speeds [km/h]
   lams: [0.0, 0.10, 0.25, 0.50, 0.60, 0.632, 0.70, 0.75, 0.80, 0.90, 0.95, 0.99]   # track-spectrum cumulative probability [-]
 realisations: 1   # irregularity samples per (v, lambda): seeds 0 ... N-1
+output:
+  histories: needed   # monitored time histories: 'needed' (the samples a figure or the diagnosis reads) or 'all' (every scenario)
 
 vehicle:
   car_body_mass_kg: 42934.0   # Car body mass including 8 t live load (Table 1 M_c)

@@ -49,16 +49,32 @@ def test_dry_run_of_the_paper_grid_lists_all_132_runs(tmp_path):
     r = snakemake("--directory", str(tmp_path), "-n")
     assert r.returncode == 0, r.stderr
     out = _planned_outputs(r)
-    for stage in ("runs", "histories", "daf", "fits"):
+    for stage in ("runs", "daf", "fits"):
         files = {f for f in out if f.startswith(f"results/{stage}/")}
         assert len(files) == 132, stage
+    # histories only where they are read (output.histories = needed): the figure and diagnosis sample,
+    # lambda = 0.632 and seed 0, at every speed
+    histories = sorted(f for f in out if f.startswith("results/histories/"))
+    assert len(histories) == 11 and all("_lam0.632_s0." in f for f in histories)
     assert "results/runs/v400_lam0.632_s0.parquet" in out and "results/runs/v5_lam0_s0.parquet" in out
     r = snakemake("--directory", str(tmp_path), "-n", "--quiet", "rules")
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", r.stdout + r.stderr, flags=re.M))
     # one job per irregularity sample runs its 11 speeds; the quasi-static reference is computed once
-    assert counts["dynamics"] == "12" and counts["daf"] == "12" and counts["fit"] == "12"
+    assert counts["dynamics"] == "11" and counts["dynamics_monitored"] == "1"
+    assert counts["daf"] == "12" and counts["fit"] == "12"
     assert counts["irregularity"] == "12" and counts["reference"] == "1"
 
+
+
+def test_every_history_on_request_and_a_bad_switch(tmp_path):
+    r = snakemake("--directory", str(tmp_path), "-n", "--config", "output={'histories': 'all'}")
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = _planned_outputs(r)
+    assert len({f for f in out if f.startswith("results/histories/")}) == 132
+    assert "dynamics_monitored" not in r.stdout + r.stderr
+    r = snakemake("--directory", str(tmp_path), "-n", "--config", "output={'histories': 'some'}")
+    assert r.returncode != 0
+    assert "output.histories: 'some' is not one of ['needed', 'all']" in r.stdout + r.stderr
 
 def test_run_5kmh_reference_reuses_the_grid_runs(tmp_path):
     r = snakemake("--directory", str(tmp_path), "-n", "--quiet", "rules", "--config",
@@ -129,8 +145,11 @@ def test_every_stage_and_figure(small_runs):
     d = small_runs["2"]
     cfg = yaml.safe_load(SMALL.read_text())
     n = len(cfg["grid"]["speeds_kmh"]) * len(cfg["grid"]["lams"])
-    for sub in ("runs", "histories", "daf", "fits"):
+    for sub in ("runs", "daf", "fits"):
         assert len(list((d / "results" / sub).glob("*.parquet"))) == n, sub
+    # histories of the figure sample (lambda = 0.632, seed 0) only, every speed
+    histories = sorted(p.name for p in (d / "results/histories").glob("*.parquet"))
+    assert histories == sorted(f"v{v:g}_lam0.632_s0.parquet" for v in cfg["grid"]["speeds_kmh"])
     assert (d / "results/reference/quasi_static.parquet").exists()
     figures = sorted((d / "results/figures").glob("*.png"))
     assert [f.name[:5] for f in figures] == ["desig", "diagn"] + [f"fig{k:02d}" for k in range(2, 14)] + ["surfa"]

@@ -44,6 +44,10 @@ set-resources:
   dynamics:
     mem_mb: 1000
     runtime: 10
+  # The same runs keeping their monitored histories (output.histories = needed: the figure sample).
+  dynamics_monitored:
+    mem_mb: 1000
+    runtime: 10
   # The exact quasi-static solve: 327 MB, 1.7 s.
   reference:
     mem_mb: 800
@@ -68,6 +72,7 @@ set-resources:
 set-threads:
   irregularity: 1
   dynamics: 1
+  dynamics_monitored: 1
   daf: 1
   fit: 1
   sensitivity_run: 1
@@ -82,6 +87,7 @@ set-threads:
 groups:
   irregularity: sim
   dynamics: sim
+  dynamics_monitored: sim
   daf: sim
   fit: sim
   sensitivity_run: sens

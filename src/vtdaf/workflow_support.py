@@ -36,6 +36,18 @@ def run_speeds(config: dict, model: ModelConfig) -> list[float]:
     return speeds
 
 
+def history_samples(config: dict, also=()) -> dict[str, str]:
+    """Wildcard constraints (regular expressions for ``lam`` and ``seed``) of the irregularity samples whose
+    runs keep their monitored histories under ``output.histories = needed``: the figure sample
+    (``figures.history_lam``, ``figures.seed``) and the (λ, seed) pairs in ``also`` that are on the grid
+    (the diagnosis sample).  Every λ is matched with every seed listed: a superset when the pairs differ."""
+    pairs = [(config["figures"]["history_lam"], config["figures"]["seed"])]
+    lams = {number_name(x) for x in config["grid"]["lams"]}
+    pairs += [(lam, seed) for lam, seed in also if number_name(lam) in lams and int(seed) < config["realisations"]]
+    return {"lam": "|".join(re.escape(n) for n in sorted({number_name(lam) for lam, _ in pairs})),
+            "seed": "|".join(sorted({str(int(seed)) for _, seed in pairs}))}
+
+
 # --- config schema -------------------------------------------------------------------------------------
 
 _JSON_TYPES = {float: "number", int: "integer", str: "string"}

@@ -16,6 +16,11 @@ except ConfigError as exc:
 CONFIG_HASH = MODEL.config_hash()
 SCENARIOS = ws.scenarios(config)
 FIG = config["figures"]
+# The samples whose runs keep their monitored histories (output.histories = needed; workflow/rules/dynamics.smk):
+# the figure sample and the diagnosis sample.
+from vtdaf.model import diagnosis as diag
+
+HISTORY_SAMPLES = ws.history_samples(config, also=[(diag.DIAGNOSIS_LAM, diag.DIAGNOSIS_SEED)])
 # Speeds run over each irregularity sample: the grid's, and the reference speed when sigma_0 is a run.
 RUN_SPEEDS = ws.run_speeds(config, MODEL)
 SPEEDS = [float(v) for v in config["grid"]["speeds_kmh"]]

@@ -2,8 +2,6 @@
 # moving-roughness transfer from irregularity to subgrade stress and wheel force (vtdaf.model.diagnosis), the
 # spectra of the grid's monitored histories at λ = 0.632, seed 0, and the natural and passing frequencies
 # with the band the irregularity excites.  Speeds: vtdaf.model.diagnosis.DIAGNOSIS_SPEEDS_KMH on the grid.
-from vtdaf.model import diagnosis as diag
-
 DIAGNOSIS_SPEEDS = diag.diagnosis_speeds(SPEEDS) or list(diag.DIAGNOSIS_SPEEDS_KMH)
 DIAGNOSIS_HISTORIES = [
     f"results/histories/{name(v, diag.DIAGNOSIS_LAM, diag.DIAGNOSIS_SEED)}.parquet"

@@ -92,6 +92,21 @@ properties:
         description: speed of the conditional CDFs of Fig. 13 and Table 9's conditional values [km/h]
         exclusiveMinimum: 0
         default: 400
+  output:
+    type: object
+    description: what the workflow keeps besides its tables and figures
+    additionalProperties: false
+    default: {}
+    properties:
+      histories:
+        type: string
+        enum: [needed, all]
+        description: >-
+          monitored time histories (results/histories/): 'needed' writes them for the irregularity samples
+          whose histories a figure, the influence length or the diagnosis reads (the figure sample's lambda
+          and the diagnosis sample, every speed), 'all' for every scenario of the grid (about 2 MB each on the
+          paper's track)
+        default: needed
   sensitivity:
     type: object
     description: the sensitivity study (rule sensitivity), variants of the model against the paper's characteristic values
