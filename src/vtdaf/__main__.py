@@ -4,4 +4,5 @@ import sys
 
 from vtdaf.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":  # not when imported (e.g. by the API reference's module walk)
+    sys.exit(main())

@@ -601,7 +601,7 @@ def fig_diagnosis(transfer: pd.DataFrame, spectra: pd.DataFrame, frequencies: pd
     """Which frequencies make the foundation stress, one row per speed (:mod:`vtdaf.model.diagnosis`).
 
     Columns: the amplitude spectrum of the subgrade stress under the monitored fastener [kPa], the Welch
-    spectrum of the leading wheel's force [kN], and the moving-roughness transfer |H| from irregularity
+    spectrum of the leading wheel's force [kN], and the moving-roughness transfer ``|H|`` from irregularity
     to stress [kPa/mm] with the wheel-force transfer [kN/mm].  Natural frequencies (vehicle dotted, track
     dashed) are marked in every panel, the passing frequencies of the row's speed dash-dotted, and the
     band the irregularity excites at that speed is shaded.

@@ -21,7 +21,9 @@ formula.  A formula found only in secondary summaries is not implemented.
 
 [Eisenmann1972] J. Eisenmann, Germans gain a better understanding of track structure, Railway Gazette
     International 128 (8) (1972).
+
 [Esveld2001] C. Esveld, Modern Railway Track, 2nd ed., MRT-Productions, Zaltbommel 2001.
+
 [Balmaseda2018] L. Balmaseda et al., Importance of vertical rail track stiffness on dynamic overloading:
     limitations of the Eisenmann formulation, Int. Congress on High-speed Rail, Ciudad Real 2018, 301–311.
 """

@@ -8,7 +8,7 @@ reach the management value; the paper finds it by bisection over λ, and so does
 The paper does not say which statistic of a sample is set equal to the management value.  vtdaf takes, for
 every measure and every row alike, and calibrated on none of them,
 
-    the mean over ``inspection.samples`` samples of the largest |measure| along one sample of
+    the mean over ``inspection.samples`` samples of the largest ``|measure|`` along one sample of
     ``inspection.sample_length_m`` of track (``inspection.statistic = mean_peak``; ``median_peak`` takes the
     median instead),
 
@@ -73,7 +73,7 @@ def _reach_m(spec: dict) -> float:
 
 
 def sample_peak_m(eta_m: np.ndarray, dx_m: float, name: str) -> float:
-    """Largest |measure| along one period of a periodic profile [m] (chords wrap across the period's end)."""
+    """Largest ``|measure|`` along one period of a periodic profile [m] (chords wrap across the period's end)."""
     spec = _check_measure(name)
     if spec["kind"] == "bandpass":
         return tq.peak(eta_m, dx_m, name)  # the FFT filter treats the record as one period: exact here

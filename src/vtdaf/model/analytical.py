@@ -18,7 +18,7 @@ def winkler_xi(k_N_m2: float, ei_N_m2: float) -> float:
 
 def laminated_beam_stress(x_m, loads_N, load_x_m, k_N_m2: float, ei_N_m2: float, width_m: float) -> np.ndarray:
     """Paper Eq. 9 superposed over point loads: sigma(x) = sum W xi / (2 b) e^{-xi r} (cos xi r + sin xi r),
-    r = |x - x_load| [Pa].
+    ``r = |x - x_load|`` [Pa].
 
     Parameters
     ----------

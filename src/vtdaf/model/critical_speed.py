@@ -21,7 +21,9 @@ Rayleigh-wave critical speed [TRR2476], and :data:`WARNING_FRACTION` uses it.
 
 [Kenney1954] J. T. Kenney, Steady-state vibrations of beam on elastic foundation for moving load,
     J. Appl. Mech. 21 (1954) 359–364.
+
 [Fryba1999] L. Frýba, Vibration of Solids and Structures under Moving Loads, 3rd ed., Thomas Telford 1999.
+
 [TRR2476] Use of conventional site investigation parameters to calculate critical velocity of trains
     from Rayleigh waves, Transportation Research Record 2476 (2015) 32–36.
 """

@@ -36,7 +36,7 @@ Doppler spread w +- k v of the track's response, the passing of fasteners, slabs
 time model (tests/test_diagnosis.py) the stress under the front bogie centre agrees within 5 % of the
 single-wheel scale ``sum_j |G_sigma_j|`` up to 200 km/h, and within about 12 % away from the foundation
 resonance at 400 km/h; at the foundation resonance (about 40 Hz) at 300-400 km/h the moving car's response
-is 15-30 % below |H|.  :func:`history_spectra` gives the spectra of the monitored histories the workflow
+is 15-30 % below ``|H|``.  :func:`history_spectra` gives the spectra of the monitored histories the workflow
 writes (which hold all of that), and :func:`characteristic_frequencies` the natural and passing
 frequencies and the band the irregularity excites at each speed.  Nothing here plots
 (:func:`vtdaf.figures.fig_diagnosis` draws the tables).
@@ -542,8 +542,8 @@ def irregularity_band_m(ir) -> tuple[float, float]:
 
 
 def _peak(f: np.ndarray, y: np.ndarray, refine) -> float:
-    """Frequency [Hz] of the largest local maximum of |y| inside the grid, refined by ``refine(f_lo, f_hi)``
-    (which returns (f, |y|) on a finer grid between the neighbours); NaN when |y| has no interior maximum."""
+    """Frequency [Hz] of the largest local maximum of ``|y|`` inside the grid, refined by ``refine(f_lo, f_hi)``
+    (which returns (f, ``|y|``) on a finer grid between the neighbours); NaN when ``|y|`` has no interior maximum."""
     a = np.abs(y)
     inner = np.flatnonzero((a[1:-1] >= a[:-2]) & (a[1:-1] >= a[2:])) + 1
     if inner.size == 0:
@@ -561,7 +561,7 @@ def characteristic_frequencies(model, rec: Receptances, speeds_kmh, band_m: tupl
     """Natural, passing and band-edge frequencies [Hz] (``v_kmh`` NaN where the speed does not enter).
 
     * vehicle: the car body and bogie modes of :func:`vtdaf.model.vehicle.uncoupled_frequencies_hz`;
-    * ``wheelset_on_track``: the peak of |G_P| of the leading wheel for its own irregularity (P2);
+    * ``wheelset_on_track``: the peak of ``|G_P|`` of the leading wheel for its own irregularity (P2);
     * ``foundation``: the peak of the subgrade stress per unit rail force, no car (track on subgrade);
     * passing: v / l_s (fasteners), v / slab pitch, v / base pitch, v / (2 L_t) (the wheelbase);
     * ``band_low``, ``band_high``: v / longest and v / shortest wavelength of ``band_m`` [m].

@@ -12,9 +12,11 @@ bounce/pitch, 6-9 wheels 1-4 (wheel 1 leads).  Vehicle parameter vector ``veh``:
 one spring per axle box and per bogie side).
 
 Time integration: Zhai's explicit two-step method ([Zhai2020] sec. 2.6; W. Zhai, Int. J. Numer. Meth. Eng.
-39 (1996) 4199-4214) with psi = phi = 1/2:
+39 (1996) 4199-4214) with psi = phi = 1/2::
+
     X_{n+1} = X_n + V_n dt + (1/2 + psi) A_n dt^2 - psi A_{n-1} dt^2
     V_{n+1} = V_n + (1 + phi) A_n dt - phi A_{n-1} dt
+
 and psi = phi = 0 on the first step.
 """
 
@@ -332,7 +334,7 @@ def run_kernel(n_steps, dt, x_c0, speed, wheel_off, veh, p_const, load_mode, tra
     * ``peak_front[i]``, ``peak_rear[i]``: peak subgrade-surface stress [Pa] at fastener i while the car
       centre is behind it (front bogie) or past it (rear bogie), both within ``window_m`` of the centre;
       -inf where never evaluated;
-    * ``max_disp``, ``max_vel``, ``max_acc``: peak |displacement| [m], |velocity| [m/s], |acceleration|
+    * ``max_disp``, ``max_vel``, ``max_acc``: peak ``|displacement|`` [m], ``|velocity|`` [m/s], ``|acceleration|``
       [m/s^2] of the base under each fastener while within the window;
     * ``extremes``: [max wheel force, min wheel force, max rail displacement under a wheel, max fastener
       force, max SCC stress, max subgrade stress];

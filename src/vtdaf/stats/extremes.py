@@ -120,7 +120,7 @@ class KSResult:
     Attributes
     ----------
     d : float
-        Two-sided statistic D_N = sup |F_N(x) − F(x)| [-].
+        Two-sided statistic ``D_N = sup |F_N(x) − F(x)|`` [-].
     d_crit_95 : float
         Asymptotic critical value 1.36/√n at the 0.95 level [-].
     reject : bool
@@ -439,7 +439,7 @@ _KS_DISTS = {"normal": "norm", "norm": "norm", "gumbel": "gumbel_r", "gumbel_r":
 def ks_test(sample, dist: str, params) -> KSResult:
     """One-sample Kolmogorov–Smirnov test of a DAF sample (Table 5).
 
-    D_N is scipy's two-sided statistic, sup |F_N(x) − F(x)|, against the normal or Gumbel
+    D_N is scipy's two-sided statistic, ``sup |F_N(x) − F(x)|``, against the normal or Gumbel
     distribution with the given parameters. The decision uses the asymptotic critical value
     D_N,0.95 = 1.36/√n, the form of Table 5; scipy's p-value (exact for moderate n) is reported
     alongside.

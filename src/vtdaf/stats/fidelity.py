@@ -18,8 +18,8 @@ import pandas as pd
   #: Cells of the surface: v >= V_MIN_KMH and λ > 0 (paper Secs. 4.2-4.3: the speeds with a dynamic zone).
 from vtdaf.stats import predictor as pr
 V_MIN_KMH = 150.0
-#: The goals of a reading (issue "Fidelity over the whole speed range"): |μ/μ_paper - 1| <= MU_TOL,
-#: |β/β_paper - 1| <= BETA_TOL, and |(μ - 1)/(μ_paper - 1) - 1| <= DYN_TOL where μ_paper - 1 >= DYN_MIN.
+#: The goals of a reading (issue "Fidelity over the whole speed range"): ``|μ/μ_paper - 1| <= MU_TOL``,
+#: ``|β/β_paper - 1| <= BETA_TOL``, and ``|(μ - 1)/(μ_paper - 1) - 1| <= DYN_TOL`` where μ_paper - 1 >= DYN_MIN.
 MU_TOL, BETA_TOL, DYN_TOL, DYN_MIN = 0.03, 0.15, 0.30, 0.04
 
 CELL_UNITS = {"v_kmh": "km/h", "lam": "-", "n_seeds": "-", "mu": "-", "mu_sd": "-", "beta": "-", "beta_sd": "-",
