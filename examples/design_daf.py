@@ -28,13 +28,13 @@ P = 0.95  # non-exceedance probability of the design value
 
 def main() -> None:
     cfg = load_config(CONFIG if CONFIG.exists() else None)
-    coef = load_coefficients("paper")  # or None: the workflow's own fit, results/tables/predictor_coefficients.parquet
+    coef = load_coefficients("paper")  # or a file: the workflow's own fit, results/tables/predictor_coefficients.parquet
     critical = track_critical_speed(cfg)
     print(f"coefficients: {coef.source}")
     print(f"track critical speed: {critical.kmh:.0f} km/h ({critical.governing} level)")
 
     # A line maintained so that the mid-chord offset on a 10 m chord stays within 4 mm: its λ first.
-    mgmt = lambda_of_management_value("mco10", 4.0, cfg, results=REPO / "results")
+    mgmt = lambda_of_management_value("mco10", 4.0, cfg, REPO / "results/tables/table7_management.parquet")
     print(f"management value: {mgmt.describe()}")
 
     cases = [

@@ -18,7 +18,7 @@ import argparse
 from pathlib import Path
 
 from vtdaf.model.params import load_config
-from vtdaf.model.scenario import run_scenario
+from vtdaf.stats.scenario_fit import run_scenario
 from vtdaf.model.simulate import build_model
 from vtdaf.stats.extremes import gumbel_ppf
 

@@ -35,7 +35,7 @@ def number(text: str, label: str) -> float:
 
 def check_one_scenario(out: str, tmp_path) -> None:
     from vtdaf.model.params import load_config
-    from vtdaf.model.scenario import run_scenario
+    from vtdaf.stats.scenario_fit import run_scenario
     from vtdaf.model.simulate import build_model
 
     s = run_scenario(build_model(load_config(CONFIG)), 400.0, 0.632, 0).summary()
@@ -52,7 +52,7 @@ def check_design_daf(out: str, tmp_path) -> None:
     from vtdaf.stats import predictor as pr
 
     c = pr.PredictorCoefficients.paper()
-    lam_m = lambda_of_management_value("mco10", 4.0, load_config(CONFIG), results=REPO / "results").lam
+    lam_m = lambda_of_management_value("mco10", 4.0, load_config(CONFIG), REPO / "results/tables/table7_management.parquet").lam
     assert 0.99 < lam_m < 1
     rows = re.findall(r"^\s*(\d+)\s+(.+?)\s+(0\.95)\s+(\d\.\d{4})$", out, flags=re.M)
     assert len(rows) == 12, out
