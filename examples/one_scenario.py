@@ -2,7 +2,7 @@
 
 Shows: reading the config (``vtdaf.model.params.load_config``, with optional overrides), building the
 vehicle-track model once (``vtdaf.model.simulate.build_model``) and running one scenario (v, λ, seed) with
-``vtdaf.model.scenario.run_scenario``: irregularity sample, dynamic run, quasi-static reference σ₀, the
+``vtdaf.stats.scenario_fit.run_scenario``: irregularity sample, dynamic run, quasi-static reference σ₀, the
 DAF sample of paper Eq. 11 and its Gumbel fit.  This is what ``vtdaf scenario`` does (add ``--out DIR``
 there to write the Parquet tables).
 
