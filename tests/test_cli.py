@@ -104,3 +104,23 @@ def test_version_in_one_place(tmp_path):
     assert r.returncode == 0 and r.stdout.strip() == f"vtdaf {__version__}"
     assert vtdaf("--version", cwd=tmp_path).stdout.strip() == f"vtdaf {__version__}"
     assert version("vtdaf") == __version__
+
+
+def test_every_help_text_ends_with_an_example_that_runs(capsys):
+    import shlex
+
+    from vtdaf.cli import EXAMPLES, build_parser, main
+
+    p = build_parser()
+    helps = {"vtdaf": p.format_help()}
+    sub = next(a for a in p._actions if isinstance(a, __import__("argparse")._SubParsersAction))
+    helps.update({name: sp.format_help() for name, sp in sub.choices.items()})
+    assert set(helps) == {"vtdaf", "scenario", "inspect", "predict"}
+    for name, text in helps.items():
+        assert "example" in text and EXAMPLES[name].splitlines()[1].strip() in text, name
+    # the predict examples answer (the paper's coefficients need no run); φ(350, 0.9, 0.95) from Eq. 25
+    line = EXAMPLES["predict"].splitlines()[1].split("vtdaf ", 1)[1]
+    assert main(shlex.split(line)) == 0
+    out = capsys.readouterr().out
+    from vtdaf.stats.predictor import phi
+    assert f"{float(phi(350.0, 0.9, 0.95)):.3f}" in out

@@ -14,6 +14,17 @@ import yaml
 
 EXIT_USAGE = 2
 
+#: The example at the end of each --help text.
+EXAMPLES = {
+    "vtdaf": "example:\n  vtdaf scenario --speed 400 --lam 0.632 --seed 0\n"
+             "  vtdaf predict --speed 350 --lam 0.9 --p 0.95 --coefficients paper",
+    "scenario": "example:\n  vtdaf scenario --speed 400 --lam 0.632 --seed 0 --out out/ "
+                "--set solver.dt_s=5e-5",
+    "inspect": "example:\n  vtdaf inspect results/tables/fits.parquet --rows 3",
+    "predict": "examples:\n  vtdaf predict --speed 350 --lam 0.9 --p 0.95 --coefficients paper\n"
+               "  vtdaf predict --speed 300 --speed 350 --management mco10=4",
+}
+
 # Where the workflow (Snakefile) writes the tables ``vtdaf predict`` reads, within its results directory.
 # The library takes paths; the layout of results/ is known here and in the workflow rules only.
 FITTED_COEFFICIENTS = "tables/predictor_coefficients.parquet"
@@ -189,10 +200,14 @@ def _cmd_predict(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from vtdaf import __version__
 
-    p = _Parser(prog="vtdaf", description="Dynamic amplification factors of slab-track foundation stress.")
+    raw = argparse.RawDescriptionHelpFormatter
+    p = _Parser(prog="vtdaf", description="Dynamic amplification factors of slab-track foundation stress.",
+                epilog=EXAMPLES["vtdaf"], formatter_class=raw)
     p.add_argument("--version", action="version", version=f"vtdaf {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    s = sub.add_parser("scenario", help="run one scenario (speed, lambda, seed) and print its DAF summary")
+    s = sub.add_parser("scenario", help="run one scenario (speed, lambda, seed) and print its DAF summary",
+                       description="Run one scenario (speed, lambda, seed) of the configured model and print its "
+                                   "DAF summary.", epilog=EXAMPLES["scenario"], formatter_class=raw)
     s.add_argument("--speed", type=float, required=True, help="train speed [km/h]")
     s.add_argument("--lam", type=float, required=True, help="track-spectrum cumulative probability, in [0, 1)")
     s.add_argument("--seed", type=int, default=0, help="irregularity realisation (default 0)")
@@ -203,13 +218,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", help="directory for the Parquet artifacts (runs/, daf/, histories/)")
     s.add_argument("--json", action="store_true", help="print the summary as one JSON line")
     s.set_defaults(func=_cmd_scenario)
-    i = sub.add_parser("inspect", help="print a table's metadata, units and first rows")
-    i.add_argument("files", nargs="+")
-    i.add_argument("--rows", type=int, default=5)
+    i = sub.add_parser("inspect", help="print a table's metadata, units and first rows",
+                       description="Print a vtdaf table's metadata (how it was made: version, config values, "
+                                   "scenario), its column units and its first rows.",
+                       epilog=EXAMPLES["inspect"], formatter_class=raw)
+    i.add_argument("files", nargs="+", help="Parquet tables written by vtdaf")
+    i.add_argument("--rows", type=int, default=5, help="rows to print (default 5)")
     i.set_defaults(func=_cmd_inspect)
     d = sub.add_parser("predict", help="design DAF for a speed and a track quality (paper Eqs. 25-27)",
                        description="Design DAF phi for a speed and a track quality: a point lambda (Eq. 25), an "
-                                   "interval of lambda (Eq. 27) or a management value of Table 7.")
+                                   "interval of lambda (Eq. 27) or a management value of Table 7.",
+                       epilog=EXAMPLES["predict"], formatter_class=raw)
     d.add_argument("--speed", type=float, action="append", required=True,
                    help="train speed [km/h]; repeat for a table over several speeds")
     q = d.add_mutually_exclusive_group(required=True)
