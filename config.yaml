@@ -107,6 +107,10 @@ inspection:
   samples: 20   # Irregularity samples whose peaks make the statistic
   dx_m: 0.25   # Sampling step of the inspection samples (chords and point spacings of Table 7 are multiples of it)
 
+# --- figures (stage 8); the scenarios they show default as workflow/schemas/config.schema.yaml says ---
+figures:
+  formats: [png]   # files of every figure under results/figures/: png (required, the report shows it), and pdf and/or svg beside it
+
 # --- sensitivity study (snakemake -j2 sensitivity; not part of `all`): the paper's characteristic values
 # under each reading of the paper a reader could take, one option at a time against the default, and a
 # few combinations.  Overrides are of the model sections above; a variant's `design` replaces keys of the

@@ -1,4 +1,6 @@
-"""Each figure function writes a non-blank PNG from small synthetic inputs."""
+"""Each figure function writes a non-blank PNG from small synthetic inputs; PDF and SVG copies are valid and
+byte-stable; the contours of Figs. 8-9 carry value labels; Fig. 2's legend and band leave the curves visible;
+Figs. 10 and 11 are separate figures with the paper's panels."""
 
 import sys
 
@@ -86,10 +88,145 @@ def test_fig8_to_fig12(tmp_path, grid):
     with pytest.raises(ValueError, match="which"):
         figures.fig8_9_contours(grid, "sigma", None, tmp_path / "bad.png")
     idx, *_ = study.normalisation(grid)
-    _check(figures.fig10_11_speed(grid, idx, PAPER, "mu", tmp_path / "f10.png"))
-    _check(figures.fig10_11_speed(grid, idx, PAPER, "beta", tmp_path / "f11.png"))
+    _check(figures.fig10_parameters_speed(grid, tmp_path / "f10.png"))
+    _check(figures.fig11_indices_speed(idx, PAPER, tmp_path / "f11.png"))
     _check(figures.fig12_lambda(grid, idx, PAPER, tmp_path / "f12.png"))
 
 
 def test_fig13(tmp_path):
     _check(figures.fig13_cdfs(PAPER, 400.0, tmp_path / "sub" / "f13.png"))
+
+
+# --- formats -------------------------------------------------------------------------------------------
+
+
+def test_every_format_is_written_valid_and_byte_stable(tmp_path):
+    paths = [tmp_path / f"f13.{ext}" for ext in figures.FORMATS]
+    assert figures.fig13_cdfs(PAPER, 400.0, paths) == paths[0]
+    png, pdf, svg = (p.read_bytes() for p in paths)
+    assert png.startswith(b"\x89PNG\r\n\x1a\n") and not figures.is_blank(paths[0])
+    assert pdf.startswith(b"%PDF-") and pdf.rstrip().endswith(b"%%EOF") and b"CreationDate" not in pdf
+    assert b"<svg" in svg and svg.rstrip().endswith(b"</svg>") and b"<dc:date>" not in svg
+    # the same figure again: the same bytes in every format (no date, fixed SVG ids)
+    again = [tmp_path / "again" / p.name for p in paths]
+    figures.fig13_cdfs(PAPER, 400.0, again)
+    assert [p.read_bytes() for p in again] == [png, pdf, svg]
+    # no temporary file is left beside them
+    assert sorted(p.name for p in tmp_path.iterdir() if p.is_file()) == sorted(p.name for p in paths)
+
+
+def test_an_unknown_format_is_refused_and_nothing_written(tmp_path):
+    with pytest.raises(ValueError, match=r"unknown format '\.jpg'.*allowed: \.png, \.pdf, \.svg"):
+        figures.fig13_cdfs(PAPER, 400.0, [tmp_path / "f13.png", tmp_path / "f13.jpg"])
+    assert not any(tmp_path.iterdir())
+
+
+def test_no_path_returns_the_open_figure():
+    import matplotlib.pyplot as plt
+
+    fig = figures.fig13_cdfs(PAPER, 400.0, None)
+    assert isinstance(fig, plt.Figure) and len(fig.axes) == 1
+    plt.close(fig)
+
+
+# --- what the figures show -----------------------------------------------------------------------------
+
+
+def _units(ax):
+    """Every labelled axis of ``ax`` names a unit in brackets."""
+    labels = [ax.get_xlabel(), ax.get_ylabel()]
+    assert all(lab and "[" in lab and lab.endswith("]") for lab in labels), labels
+
+
+@pytest.mark.parametrize("which, boundary", [("mu", pr.EQ13_BOUNDARY), ("beta", pr.EQ14_BOUNDARY)])
+def test_fig8_9_contours_carry_value_labels(grid, which, boundary):
+    import matplotlib.pyplot as plt
+    from matplotlib.contour import ContourSet
+
+    fig = figures.fig8_9_contours(grid, which, boundary, None)
+    ax = fig.axes[0]
+    lines = [c for c in ax.collections if isinstance(c, ContourSet) and not c.filled]
+    assert len(lines) == 1
+    labels = lines[0].labelTexts
+    assert len(labels) >= 4 and all(t in ax.texts for t in labels)
+    values = [float(t.get_text()) for t in labels]
+    # each label is a contour level, in 2-3 significant digits, inside the data
+    levels = lines[0].levels
+    z = grid[which]
+    assert all(np.isclose(levels, v, atol=0.006 * np.ptp(z)).any() for v in values)
+    assert all(len(t.get_text().replace("-", "").replace(".", "").lstrip("0")) <= 3 for t in labels)
+    assert z.min() <= min(values) and max(values) <= z.max()
+    _units(ax)
+    assert fig.axes[1].get_ylabel().endswith("[-]")  # the colour bar
+    plt.close(fig)
+
+
+def _fig2(band_m=(2.0, 200.0)):
+    f = np.logspace(-2.3, 0.3, 100)
+    targets = {0.0: 0.0 * f, 0.632: 1e-3 / f**2, 0.99: 4.6e-3 / f**2}
+    rng = np.random.default_rng(0)
+    return figures.fig2_psd(f, targets, f, targets[0.632] * rng.exponential(1.0, f.size), None, band_m=band_m)
+
+
+def test_fig2_legend_and_band_leave_the_curves_visible():
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PolyCollection
+    from matplotlib.patches import Rectangle
+
+    fig = _fig2()
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    legend = ax.get_legend().get_window_extent(renderer)
+    # the legend is outside the axes, so it overlaps no plotted curve (nor any point of the axes)
+    assert not legend.overlaps(ax.get_window_extent(renderer))
+    curves = [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 2]
+    assert len(curves) == 3  # the periodogram and the two positive targets; λ = 0 is named, not drawn
+    for ln in curves:
+        assert not legend.overlaps(ln.get_window_extent(renderer))
+    assert any("λ = 0: zero" in t.get_text() for t in ax.get_legend().get_texts())
+    # the band: a light shading below every curve
+    band = [p for p in [*ax.patches, *ax.collections] if isinstance(p, (Rectangle, PolyCollection))]
+    assert band and all(p.get_alpha() <= 0.1 for p in band if p.get_visible() and isinstance(p, Rectangle))
+    assert max(p.get_zorder() for p in band) < min(ln.get_zorder() for ln in curves)
+    # units on every axis, the wavelength axis on top included
+    _units(ax)
+    top = ax.child_axes[0]
+    assert top.get_xlabel() == "wavelength [m]"
+    plt.close(fig)
+
+
+def test_fig2_open_band_ends_at_the_last_frequency():
+    import matplotlib.pyplot as plt
+
+    fig = _fig2(band_m=(0.0, 200.0))
+    edges = sorted(ln.get_xdata()[0] for ln in fig.axes[0].get_lines() if ln.get_linestyle() == ":")
+    assert edges == pytest.approx([1 / 200.0, 10**0.3])
+    plt.close(fig)
+
+
+def test_fig10_and_fig11_are_one_figure_each_with_the_papers_panels(grid):
+    import matplotlib.pyplot as plt
+
+    idx, *_ = study.normalisation(grid)
+    f10 = figures.fig10_parameters_speed(grid, None)
+    f11 = figures.fig11_indices_speed(idx, PAPER, None)
+    assert "Fig. 10" in f10._suptitle.get_text() and "Fig. 11" in f11._suptitle.get_text()
+    n_lam = grid["lam"].nunique()
+    for fig, ylabels in ((f10, ("location μ [-]", "scale β [-]")),
+                         (f11, ("location-speed index I_μv [-]", "scale-speed index I_βv [-]"))):
+        assert len(fig.axes) == 2
+        assert [ax.get_title() for ax in fig.axes] == ["(a) location parameter", "(b) scale parameter"]
+        assert tuple(ax.get_ylabel() for ax in fig.axes) == ylabels
+        for ax in fig.axes:
+            _units(ax)
+            assert ax.get_xlabel() == "speed v [km/h]"
+    # Fig. 10: one curve per λ in each panel, from the exact v = 0 point (μ = 1, β = 0)
+    for ax, y0 in zip(f10.axes, (1.0, 0.0)):
+        lines = ax.get_lines()
+        assert len(lines) == n_lam and all(ln.get_xdata()[0] == 0.0 and ln.get_ydata()[0] == y0 for ln in lines)
+    # Fig. 11: the points of every λ and the fitted line of Eq. 17 (a) and Eq. 18 (b)
+    for ax, eq in zip(f11.axes, ("Eq. 17", "Eq. 18")):
+        labels = [ln.get_label() for ln in ax.get_lines()]
+        assert labels == [f"λ = {lam:g}" for lam in sorted(grid["lam"].unique())] + [f"fit, form of {eq}"]
+    plt.close(f10), plt.close(f11)

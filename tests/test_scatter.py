@@ -156,8 +156,7 @@ def test_figures_draw_the_band_and_are_unchanged_without_it(tmp_path):
     idx, *_ = study.normalisation(grid)
     band = grid.assign(mu_lo=grid["mu"] - 0.02, mu_hi=grid["mu"] + 0.02, beta_lo=grid["beta"] * 0.8,
                        beta_hi=grid["beta"] * 1.2, level=0.95, method="seeds")
-    for name, draw in (("f10", lambda p, **kw: figures.fig10_11_speed(grid, idx, coef, "mu", p, **kw)),
-                       ("f11", lambda p, **kw: figures.fig10_11_speed(grid, idx, coef, "beta", p, **kw)),
+    for name, draw in (("f10", lambda p, **kw: figures.fig10_parameters_speed(grid, p, **kw)),
                        ("f12", lambda p, **kw: figures.fig12_lambda(grid, idx, coef, p, **kw))):
         plain, none, banded = (tmp_path / f"{name}_{k}.png" for k in ("plain", "none", "band"))
         draw(plain), draw(none, band=None), draw(banded, band=band)

@@ -85,6 +85,8 @@ def test_model_schema_is_generated_from_spec():
     ({"grid": {"speeds_kmh": [100, 400], "lams": [0.632, 1.0]}}, "grid.lams"),
     ({"grid": {"speeds_kmh": [100, 400, 400.0], "lams": [0.632]}}, "grid.speeds_kmh"),
     ({"gird": {}}, "gird"),
+    ({"figures": {"formats": ["png", "jpg"]}}, "figures.formats"),
+    ({"figures": {"formats": ["pdf"]}}, "figures.formats"),
 ])
 def test_bad_config_stops_with_one_line_naming_the_key(tmp_path, override, key):
     bad = tmp_path / "bad.yaml"
@@ -157,6 +159,31 @@ def test_every_stage_and_figure(small_runs):
     rows = rows[rows["where"].str.startswith("Table 7")]
     assert len(rows) == 10 and set(rows["paper"]) == set(t7["lam_paper"]) and set(rows["ours"]) == set(t7["lam"])
     assert any(d.glob("benchmarks/out/dynamics/*.tsv")) and any(d.glob("logs/daf/*.log"))
+
+
+def test_vector_formats_are_written_beside_the_same_pngs(small_runs, tmp_path):
+    """figures.formats: [png, pdf, svg] adds a PDF and an SVG beside every figure of the default target; only
+    figure jobs run again (no dynamics), and their PNGs are the bytes of the PNG-only run."""
+    import shutil
+
+    from vtdaf.figures import is_blank
+
+    d = tmp_path / "formats"
+    shutil.copytree(small_runs["2"], d, symlinks=True)
+    formats = tmp_path / "formats.yaml"
+    formats.write_text(yaml.safe_dump({"figures": {"formats": ["png", "pdf", "svg"]}}))
+    r = snakemake("--directory", str(d), "--configfile", str(SMALL), str(formats), "-j2")
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "rule dynamics:" not in r.stdout + r.stderr
+    figures = d / "results/figures"
+    pngs = sorted(figures.glob("*.png"))
+    assert len(pngs) == 15  # Figs. 2-13 one file each (8 and 9, 10 and 11 apart), design, diagnosis, surface
+    for png in pngs:
+        pdf, svg = png.with_suffix(".pdf").read_bytes(), png.with_suffix(".svg").read_bytes()
+        assert pdf.startswith(b"%PDF-") and b"<svg" in svg, png.name
+        assert png.read_bytes() == (small_runs["2"] / "results/figures" / png.name).read_bytes(), png.name
+        assert not is_blank(png), png.name
+    assert {p.suffix for p in figures.iterdir()} == {".png", ".pdf", ".svg"}  # and no temporary file
 
 
 def test_every_parquet_has_metadata_and_units(small_runs):

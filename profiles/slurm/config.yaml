@@ -102,7 +102,8 @@ groups:
   fig06_daf_map: study
   fig07_histogram: study
   fig08_09_contours: study
-  fig10_11_speed: study
+  fig10_parameters_speed: study
+  fig11_indices_speed: study
   fig12_lambda: study
   fig13_cdfs: study
   design_vs_empirical: study

@@ -1,13 +1,22 @@
 """Figures of the reproduction (paper Figs. 2–13).
 
 The only vtdaf module that imports matplotlib (Agg backend, no display needed). Each function takes
-data already computed elsewhere, writes one PNG to ``path`` and returns the path; no science
-is done here beyond evaluating the curves of :mod:`vtdaf.stats.predictor` for drawing, unit
-conversion and the amplitude spectrum of a time history for display.
+data already computed elsewhere and draws one figure of the paper; no science is done here beyond
+evaluating the curves of :mod:`vtdaf.stats.predictor` for drawing, unit conversion and the amplitude
+spectrum of a time history for display.
+
+``path`` of every figure function is one file or a sequence of files, one per format, the format read off
+the suffix (:data:`FORMATS`: ``.png``, and the vector formats ``.pdf`` and ``.svg``); each lands atomically
+(:func:`vtdaf.io.atomic_write`) and the first path is returned.  The same data give the same bytes: no date
+is written into a PDF or an SVG and the SVG's element ids are salted with a fixed string.  ``path=None``
+writes nothing and returns the open :class:`~matplotlib.figure.Figure` (to look at or test; close it with
+``matplotlib.pyplot.close``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from os import PathLike
 from pathlib import Path
 
 import matplotlib
@@ -17,12 +26,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-  # noqa: E402
-from vtdaf.stats import extremes
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import FormatStrFormatter  # noqa: E402
+
+from vtdaf.io import atomic_write  # noqa: E402
+from vtdaf.stats import extremes  # noqa: E402
 from vtdaf.stats import predictor as pr  # noqa: E402
 
 __all__ = [
     "DPI",
+    "FORMATS",
     "fig2_psd",
     "fig3_profiles",
     "fig4_histories",
@@ -30,7 +43,8 @@ __all__ = [
     "fig6_daf_map",
     "fig7_histogram",
     "fig8_9_contours",
-    "fig10_11_speed",
+    "fig10_parameters_speed",
+    "fig11_indices_speed",
     "fig12_lambda",
     "fig13_cdfs",
     "fig_empirical_comparison",
@@ -41,15 +55,39 @@ __all__ = [
 ]
 
 DPI = 120
+#: File formats a figure is written in, by suffix: the raster PNG and two vector formats.
+FORMATS = ("png", "pdf", "svg")
+# Metadata that would change from one run to the next is left out (None removes matplotlib's default).
+_METADATA = {"png": None, "pdf": {"CreationDate": None}, "svg": {"Date": None}}
+_SVG_HASHSALT = "vtdaf"  # SVG element ids from a fixed salt instead of a random one
 
 
-def _save(fig, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+def _figure_paths(path) -> list[Path]:
+    paths = [Path(path)] if isinstance(path, (str, PathLike)) else [Path(p) for p in path]
+    if not paths:
+        raise ValueError("no figure path given")
+    for p in paths:
+        if p.suffix.lower().lstrip(".") not in FORMATS:
+            raise ValueError(f"figure {p}: unknown format {p.suffix or '(no suffix)'!r}; "
+                             f"allowed: {', '.join('.' + f for f in FORMATS)}")
+    return paths
+
+
+def _save(fig: Figure, path: str | PathLike | Sequence[str | PathLike] | None) -> Path | Figure:
+    """Lay ``fig`` out and write it to every file of ``path`` (format from the suffix), atomically; return the
+    first path.  ``path=None`` returns the open figure instead."""
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    if path is None:
+        return fig
+    try:
+        paths = _figure_paths(path)
+        with plt.rc_context({"svg.hashsalt": _SVG_HASHSALT}):
+            for p in paths:
+                fmt = p.suffix.lower().lstrip(".")
+                atomic_write(p, lambda tmp, fmt=fmt: fig.savefig(tmp, format=fmt, dpi=DPI, metadata=_METADATA[fmt]))
+    finally:
+        plt.close(fig)
+    return paths[0]
 
 
 def _lam_colors(lams):
@@ -62,8 +100,24 @@ def _lam_colors(lams):
 # =========================================================================== Figs. 2-5
 
 
-def fig2_psd(f, target_psd_by_lam: dict, sample_f, sample_psd, path, band_m=(2.0, 200.0)) -> Path:
+def _reciprocal(x):
+    """1/x, inf at x <= 0 (spatial frequency [1/m] <-> wavelength [m])."""
+    x = np.asarray(x, float)
+    with np.errstate(divide="ignore"):
+        return np.where(x > 0, 1.0 / np.where(x > 0, x, 1.0), np.inf)
+
+
+# Fig. 2's layers, bottom to top: the wavelength band, the sample periodogram, the targets.
+_Z_BAND, _Z_SAMPLE, _Z_TARGET = 0.5, 2.0, 2.5
+_FIG2_BAND_ALPHA = 0.06
+
+
+def fig2_psd(f, target_psd_by_lam: dict, sample_f, sample_psd, path, band_m=(2.0, 200.0)) -> Path | Figure:
     """Target PSDs per λ (Eq. 7) and one sample periodogram, log–log (paper Fig. 2).
+
+    The legend stands right of the axes, so that it hides no curve; the wavelength band is a light shading
+    with dotted edges behind every curve, and the top axis reads the frequency as a wavelength.  A target
+    that is zero (λ = 0) has no place on log axes: the legend says so instead of naming an invisible line.
 
     Parameters
     ----------
@@ -76,23 +130,37 @@ def fig2_psd(f, target_psd_by_lam: dict, sample_f, sample_psd, path, band_m=(2.0
     band_m : (float, float)
         Wavelength band to mark [m].
     """
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = plt.subplots(figsize=(8.0, 4.6))
     sf, sp = np.asarray(sample_f, float), np.asarray(sample_psd, float)
     ok = (sf > 0) & (sp > 0)
-    ax.loglog(sf[ok], sp[ok], color="0.6", lw=0.6, label="sample periodogram")
+    ax.loglog(sf[ok], sp[ok], color="0.55", lw=0.6, zorder=_Z_SAMPLE, label="sample periodogram")
     colors = _lam_colors(sorted(target_psd_by_lam))
+    f = np.asarray(f, float)
     for lam in sorted(target_psd_by_lam):
-        ax.loglog(f, target_psd_by_lam[lam], color=colors[lam], lw=1.6, label=f"target, λ = {lam:g}")
-    lo, hi = sorted(1.0 / np.asarray(band_m, float))
-    ax.axvspan(lo, hi, color="tab:orange", alpha=0.08, label=f"band {band_m[0]:g}–{band_m[1]:g} m")
+        psd = np.asarray(target_psd_by_lam[lam], float)
+        pos = (f > 0) & (psd > 0)
+        if pos.any():
+            ax.loglog(f[pos], psd[pos], color=colors[lam], lw=1.6, zorder=_Z_TARGET, label=f"target, λ = {lam:g}")
+        else:
+            ax.plot([], [], color=colors[lam], lw=1.6, label=f"target, λ = {lam:g}: zero, off the log axes")
+    lo, hi = sorted(_reciprocal(np.asarray(band_m, float)))
+    hi = hi if np.isfinite(hi) else float(np.nanmax(f))  # an open short-wave end: up to the last frequency
+    ax.axvspan(lo, hi, color="tab:orange", alpha=_FIG2_BAND_ALPHA, lw=0, zorder=_Z_BAND)
+    for edge in (lo, hi):
+        ax.axvline(edge, color="tab:orange", lw=0.8, ls=":", zorder=_Z_BAND)
+    # the legend's swatch: the shading with its dotted edge (the span itself is too light to read there)
+    ax.fill_between([], [], color="tab:orange", alpha=3 * _FIG2_BAND_ALPHA, ec="tab:orange", ls=":", lw=0.8,
+                    zorder=_Z_BAND, label=f"band {band_m[0]:g}–{band_m[1]:g} m")
     ax.set_xlabel("spatial frequency [1/m]")
     ax.set_ylabel("PSD [mm²/(1/m)]")
+    top = ax.secondary_xaxis("top", functions=(_reciprocal, _reciprocal))
+    top.set_xlabel("wavelength [m]")
     ax.set_title("Fig. 2: vertical profile PSD")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False)
     return _save(fig, path)
 
 
-def fig3_profiles(x, profiles: dict, path) -> Path:
+def fig3_profiles(x, profiles: dict, path) -> Path | Figure:
     """Vertical irregularity profiles (paper Fig. 3).
 
     Parameters
@@ -127,7 +195,7 @@ _FIG4 = (("fastener_force_N", 1e-3, "fastener force [kN]", "kN"),
          ("subgrade_stress_Pa", 1e-3, "subgrade stress [kPa]", "kPa"))
 
 
-def fig4_histories(histories: dict, fastener: int, path, x_fastener_m: float | None = None) -> Path:
+def fig4_histories(histories: dict, fastener: int, path, x_fastener_m: float | None = None) -> Path | Figure:
     """Time histories at one fastener and their spectra, per speed (paper Fig. 4).
 
     Parameters
@@ -167,7 +235,7 @@ def fig4_histories(histories: dict, fastener: int, path, x_fastener_m: float | N
 
 
 def fig5_longitudinal(x_rel_m, simulated_kPa, static_kPa, path, label_sim="simulated, 150 km/h",
-                      eq9_kPa=None) -> Path:
+                      eq9_kPa=None) -> Path | Figure:
     """Subgrade stress along the relative distance: simulation, the model's static curve and Eq. 9 (Fig. 5).
 
     Parameters
@@ -199,7 +267,7 @@ def fig5_longitudinal(x_rel_m, simulated_kPa, static_kPa, path, label_sim="simul
 # =========================================================================== Figs. 6-7
 
 
-def fig6_daf_map(daf: pd.DataFrame, path) -> Path:
+def fig6_daf_map(daf: pd.DataFrame, path) -> Path | Figure:
     """DAF (Eq. 11) along the track for the front and rear bogie (paper Fig. 6).
 
     Parameters
@@ -229,7 +297,7 @@ def fig6_daf_map(daf: pd.DataFrame, path) -> Path:
     return _save(fig, path)
 
 
-def fig7_histogram(daf_values, fit_row: pd.Series, path) -> Path:
+def fig7_histogram(daf_values, fit_row: pd.Series, path) -> Path | Figure:
     """Histogram and ECDF of one DAF sample with the Gumbel and normal fits (paper Fig. 7).
 
     Parameters
@@ -272,7 +340,40 @@ def fig7_histogram(daf_values, fit_row: pd.Series, path) -> Path:
 # =========================================================================== Figs. 8-12
 
 
-def fig8_9_contours(grid: pd.DataFrame, which: str, boundary, path) -> Path:
+def _level_format(levels) -> FormatStrFormatter:
+    """Labels of contour levels: the decimals of the level step (0.03 -> 2, 0.005 -> 3), so that adjacent
+    labels differ and carry no more digits than the step resolves."""
+    step = float(np.min(np.diff(levels))) if len(levels) > 1 else 0.0
+    decimals = int(np.clip(-np.floor(np.log10(step)), 0, 6)) if step > 0 else 3
+    return FormatStrFormatter(f"%.{decimals}f")
+
+
+def _luminance(rgba) -> float:
+    """Relative luminance of an RGB(A) colour, 0 (black) ... 1 (white) (sRGB weights, no gamma)."""
+    r, g, b = rgba[:3]
+    return 0.2126 * r + 0.7152 * g + 0.0722 * b
+
+
+def _label_positions(lines, levels, xlim, ylim, min_depth: float = 0.05):
+    """For each of ``levels`` that ``lines`` draws, the vertex of its line farthest from the edges of the box
+    ``xlim`` × ``ylim`` (as a fraction of the box), where a label is whole; levels whose line runs closer than
+    ``min_depth`` to the edges everywhere get none.  Returns (levels, positions)."""
+    (x0, x1), (y0, y1) = xlim, ylim
+    kept, where = [], []
+    for level in levels:
+        vertices = lines.get_paths()[int(np.argmin(np.abs(lines.levels - level)))].vertices
+        if not len(vertices):
+            continue
+        u, w = (vertices[:, 0] - x0) / (x1 - x0), (vertices[:, 1] - y0) / (y1 - y0)
+        depth = np.minimum.reduce([u, 1.0 - u, w, 1.0 - w])
+        best = int(np.argmax(depth))
+        if depth[best] >= min_depth:
+            kept.append(level)
+            where.append((float(vertices[best, 0]), float(vertices[best, 1])))
+    return kept, where
+
+
+def fig8_9_contours(grid: pd.DataFrame, which: str, boundary, path) -> Path | Figure:
     """Contours of μ (Fig. 8) or β (Fig. 9) over (v, λ) with the Eq. 13/14 boundary.
 
     Parameters
@@ -287,80 +388,104 @@ def fig8_9_contours(grid: pd.DataFrame, which: str, boundary, path) -> Path:
         raise ValueError(f"which must be 'mu' or 'beta', got {which!r}")
     t = grid.pivot(index="lam", columns="v_kmh", values=which).sort_index().sort_index(axis=1)
     V, L = np.meshgrid(t.columns.to_numpy(float), t.index.to_numpy(float))
+    z = t.to_numpy()
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
-    cs = ax.contourf(V, L, t.to_numpy(), levels=14, cmap="viridis")
-    ax.contour(V, L, t.to_numpy(), levels=14, colors="k", linewidths=0.3)
+    cs = ax.contourf(V, L, z, levels=14, cmap="viridis")
+    lines = ax.contour(V, L, z, levels=cs.levels, colors="k", linewidths=0.4)
     fig.colorbar(cs, ax=ax, label=("location μ" if which == "mu" else "scale β") + " [-]")
+    # every other line carries its value, in as many decimals as the level step needs (2-3 significant digits),
+    # white on the dark fills and black on the light ones, at the point of the line deepest inside the axes
+    labelled, spots = _label_positions(lines, lines.levels[1::2], (V.min(), V.max()), (L.min(), L.max()))
+    if labelled:
+        ink = ["w" if _luminance(cs.cmap(cs.norm(level))) < 0.45 else "k" for level in labelled]
+        ax.clabel(lines, labelled, inline=True, fontsize=7, fmt=_level_format(cs.levels), colors=ink, manual=spots)
     if boundary is not None:
         a, b, c = (boundary.a, boundary.b, boundary.c) if hasattr(boundary, "a") else tuple(boundary)
         vv = np.linspace(V.min(), V.max(), 300)
         ll = pr.boundary_lambda(vv, a, b, c)
         m = (ll >= L.min()) & (ll <= L.max())
         eq = "Eq. 13, μ = 1.01" if which == "mu" else "Eq. 14, β = 0.01"
-        ax.plot(vv[m], ll[m], "r-", lw=1.8, label=f"boundary ({eq})")
-        ax.legend(fontsize=8, loc="upper right")
+        outside = "" if m.any() else ": outside the plotted (v, λ)"
+        ax.plot(vv[m], ll[m], "r-", lw=1.8, label=f"boundary ({eq}){outside}")
+        # below the axes, where it covers no contour
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False)
     ax.set_xlabel("speed v [km/h]")
     ax.set_ylabel("cumulative probability λ [-]")
-    ax.set_title(("Fig. 8: location parameter μ" if which == "mu" else "Fig. 9: scale parameter β") + " over (v, λ)")
+    ax.set_title(("Fig. 8: location parameter μ" if which == "mu" else "Fig. 9: scale parameter β")
+                 + " over (v, λ), top view", fontsize=10)
     return _save(fig, path)
 
 
-def fig10_11_speed(grid: pd.DataFrame, indices: pd.DataFrame, coef: pr.PredictorCoefficients, which: str,
-                   path, band: pd.DataFrame | None = None) -> Path:
-    """μ or β against speed per λ (Fig. 10) and its speed index with Eq. 17/18 (Fig. 11).
+_PARAMETERS = (("mu", "location μ", "a"), ("beta", "scale β", "b"))
+
+
+def fig10_parameters_speed(grid: pd.DataFrame, path, band: pd.DataFrame | None = None) -> Path | Figure:
+    """μ (a) and β (b) against speed per λ (paper Fig. 10), each from the exact v = 0 point (μ = 1, β = 0).
 
     Parameters
     ----------
     grid : DataFrame
-        Parameter grid.
-    indices : DataFrame
-        :func:`vtdaf.stats.study.normalisation` indices (``I_mu_v``, ``I_beta_v``).
-    coef : PredictorCoefficients
-        For the fitted Eq. 17/18 line.
-    which : {"mu", "beta"}
+        Parameter grid (``v_kmh`` [km h⁻¹], ``lam`` [-], ``mu``, ``beta`` [-]).
     band : DataFrame, optional
-        The :func:`vtdaf.stats.scatter.scatter_table` (``v_kmh``, ``lam``, ``{which}_lo``, ``{which}_hi``,
-        ``level``): its bootstrap interval is shaded per λ in the left panel, pinned to zero width at the
-        exact v = 0 point. Without it the figure is as before.
+        The :func:`vtdaf.stats.scatter.scatter_table` (``v_kmh``, ``lam``, ``mu_lo``, ``mu_hi``, ``beta_lo``,
+        ``beta_hi``, ``level``): its bootstrap interval is shaded per λ in both panels, pinned to zero width
+        at v = 0. Without it the figure is as before.
     """
-    if which not in ("mu", "beta"):
-        raise ValueError(f"which must be 'mu' or 'beta', got {which!r}")
-    col = "I_mu_v" if which == "mu" else "I_beta_v"
     lams = sorted(grid["lam"].unique())
     colors = _lam_colors(lams)
-    fig, (a0, a1) = plt.subplots(1, 2, figsize=(11.0, 4.4))
-    for lam in lams:
-        g = grid[grid["lam"] == lam].sort_values("v_kmh")
-        v0 = np.r_[0.0, g["v_kmh"].to_numpy(float)]
-        y0 = np.r_[1.0 if which == "mu" else 0.0, g[which].to_numpy(float)]
-        a0.plot(v0, y0, marker="o", ms=3, lw=0.8, color=colors[lam], label=f"λ = {lam:g}")
-        if band is not None:
-            _shade(a0, band[band["lam"] == lam], "v_kmh", which, colors[lam], (0.0, y0[0]))
-        i = indices[indices["lam"] == lam].sort_values("v_kmh")
-        a1.plot(i["v_kmh"], i[col], "o", ms=3, color=colors[lam])
-    vv = np.linspace(0.0, float(grid["v_kmh"].max()), 501)
-    if which == "mu":
-        line = pr.piecewise_linear(vv, coef.mu_v_breakpoints, coef.mu_v_slopes, coef.mu_v_intercepts)
-        name, sym, eq = "location μ", "I_μv", "Eq. 17"
-    else:
-        line = pr.piecewise_linear(vv, coef.beta_v_breakpoints, coef.beta_v_slopes, coef.beta_v_intercepts)
-        name, sym, eq = "scale β", "I_βv", "Eq. 18"
-    a1.plot(vv, line, "k-", lw=1.5, label=f"fit, form of {eq}")
-    a0.set_xlabel("speed v [km/h]")
-    a0.set_ylabel(f"{name} [-]")
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4))
+    for ax, (which, name, tag) in zip(axes, _PARAMETERS):
+        for lam in lams:
+            g = grid[grid["lam"] == lam].sort_values("v_kmh")
+            v0 = np.r_[0.0, g["v_kmh"].to_numpy(float)]
+            y0 = np.r_[1.0 if which == "mu" else 0.0, g[which].to_numpy(float)]
+            ax.plot(v0, y0, marker="o", ms=3, lw=0.8, color=colors[lam], label=f"λ = {lam:g}")
+            if band is not None:
+                _shade(ax, band[band["lam"] == lam], "v_kmh", which, colors[lam], (0.0, y0[0]))
+        ax.set_xlabel("speed v [km/h]")
+        ax.set_ylabel(f"{name} [-]")
+        ax.set_title(f"({tag}) {name.split()[0]} parameter", fontsize=9)
     if band is not None:
-        a0.fill_between([], [], color="0.6", alpha=_BAND_ALPHA, lw=0, label=_band_label(band))
-    a0.legend(fontsize=6, ncol=2)
-    a1.set_xlabel("speed v [km/h]")
-    a1.set_ylabel(f"speed index {sym} [-]")
-    a1.legend(fontsize=8)
-    a0.set_title(f"Fig. 10{'a' if which == 'mu' else 'b'}: {name} against speed", fontsize=9)
-    a1.set_title(f"Fig. 11{'a' if which == 'mu' else 'b'}: {sym} against speed", fontsize=9)
+        axes[0].fill_between([], [], color="0.6", alpha=_BAND_ALPHA, lw=0, label=_band_label(band))
+    axes[0].legend(fontsize=6, ncol=2, loc="upper left")
+    fig.suptitle("Fig. 10: Gumbel parameters of the DAF against speed", fontsize=10)
+    return _save(fig, path)
+
+
+def fig11_indices_speed(indices: pd.DataFrame, coef: pr.PredictorCoefficients, path) -> Path | Figure:
+    """The speed indices I_μv (a, Eq. 15) and I_βv (b, Eq. 16) per λ with the fits of the forms of Eqs. 17
+    and 18 (paper Fig. 11).
+
+    Parameters
+    ----------
+    indices : DataFrame
+        :func:`vtdaf.stats.study.normalisation` indices (``v_kmh`` [km h⁻¹], ``lam``, ``I_mu_v``, ``I_beta_v`` [-]).
+    coef : PredictorCoefficients
+        For the fitted Eq. 17/18 lines.
+    """
+    lams = sorted(indices["lam"].unique())
+    colors = _lam_colors(lams)
+    vv = np.linspace(0.0, float(indices["v_kmh"].max()), 501)
+    fits = (("I_mu_v", "I_μv", "Eq. 17", "location",
+             pr.piecewise_linear(vv, coef.mu_v_breakpoints, coef.mu_v_slopes, coef.mu_v_intercepts)),
+            ("I_beta_v", "I_βv", "Eq. 18", "scale",
+             pr.piecewise_linear(vv, coef.beta_v_breakpoints, coef.beta_v_slopes, coef.beta_v_intercepts)))
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4))
+    for ax, (col, sym, eq, name, line), tag in zip(axes, fits, "ab"):
+        for lam in lams:
+            i = indices[indices["lam"] == lam].sort_values("v_kmh")
+            ax.plot(i["v_kmh"], i[col], "o", ms=3, color=colors[lam], label=f"λ = {lam:g}")
+        ax.plot(vv, line, "k-", lw=1.5, label=f"fit, form of {eq}")
+        ax.set_xlabel("speed v [km/h]")
+        ax.set_ylabel(f"{name}-speed index {sym} [-]")
+        ax.set_title(f"({tag}) {name} parameter", fontsize=9)
+        ax.legend(fontsize=6, ncol=2, loc="upper left")
+    fig.suptitle("Fig. 11: the Gumbel parameters normalised with respect to speed (Eqs. 15-16)", fontsize=10)
     return _save(fig, path)
 
 
 def fig12_lambda(grid: pd.DataFrame, indices: pd.DataFrame, coef: pr.PredictorCoefficients, path,
-                 v_min_fit: float = 100.0, band: pd.DataFrame | None = None) -> Path:
+                 v_min_fit: float = 100.0, band: pd.DataFrame | None = None) -> Path | Figure:
     """μ, I_μλ, β, I_βλ against λ per speed with the Eq. 21/22 curves (paper Fig. 12).
 
     Indices are drawn for v > ``v_min_fit`` [km h⁻¹], the points the fits use. With ``band`` (the
@@ -427,7 +552,7 @@ def _band_label(band: pd.DataFrame) -> str:
 
 
 def fig13_cdfs(coef: pr.PredictorCoefficients, v: float, path,
-               intervals=((0.25, 0.5), (0.5, 0.75), (0.75, 1.0))) -> Path:
+               intervals=((0.25, 0.5), (0.5, 0.75), (0.75, 1.0))) -> Path | Figure:
     """CDFs of the DAF at speed v: total probability (Eq. 26), λ intervals (Eq. 27) and λ = 0.632.
 
     Parameters
@@ -455,7 +580,7 @@ def fig13_cdfs(coef: pr.PredictorCoefficients, v: float, path,
 
 def fig_empirical_comparison(fitted: pr.PredictorCoefficients, path, paper: pr.PredictorCoefficients | None = None,
                              points=((0.632, 0.75), (0.632, 0.95), (0.99, 0.75), (0.99, 0.95)),
-                             v_max_kmh: float = 500.0) -> Path:
+                             v_max_kmh: float = 500.0) -> Path | Figure:
     """Design DAFs φ(v, λ, p) (Eq. 25) over 0 ... v_max beside the empirical speed factors of
     :mod:`vtdaf.inspection.empirical` (Eisenmann within its 0-200 km/h range; the Chinese design values at 300 km/h).
 
@@ -497,7 +622,7 @@ def fig_empirical_comparison(fitted: pr.PredictorCoefficients, path, paper: pr.P
     return _save(fig, path)
 
 
-def fig_sensitivity(summary: pd.DataFrame, path, targets=None) -> Path:
+def fig_sensitivity(summary: pd.DataFrame, path, targets=None) -> Path | Figure:
     """One panel per paper target of :mod:`vtdaf.stats.sensitivity`: the value of every variant with its seed s.d.
     as error bar, and the paper's value as a horizontal line; then, where the summary has them, the rms of
     μ and β against Eqs. 23-24 over the surface (v >= 150 km/h, λ > 0) per variant.
@@ -563,7 +688,7 @@ def is_blank(path, tol: float = 1e-3) -> bool:
 
 
 def fig_surface_speed(cells: pd.DataFrame, path, lams=(0.25, 0.632, 0.99),
-                      coef: pr.PredictorCoefficients | None = None, label: str = "") -> Path:
+                      coef: pr.PredictorCoefficients | None = None, label: str = "") -> Path | Figure:
     """μ(v) and β(v) of this run (seed mean ± seed s.d., :func:`vtdaf.stats.fidelity.surface_cells`) beside the
     paper's Eqs. 23-24 (its printed coefficients, or ``coef``) for each λ of ``lams`` that the cells hold."""
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.2))
@@ -597,7 +722,7 @@ _PASSING_STYLE = {"fastener_passing": ("C3", "fastener passing v/l_s"), "slab_pa
 
 
 def fig_diagnosis(transfer: pd.DataFrame, spectra: pd.DataFrame, frequencies: pd.DataFrame, path,
-                  f_range_hz=None) -> Path:
+                  f_range_hz=None) -> Path | Figure:
     """Which frequencies make the foundation stress, one row per speed (:mod:`vtdaf.model.diagnosis`).
 
     Columns: the amplitude spectrum of the subgrade stress under the monitored fastener [kPa], the Welch

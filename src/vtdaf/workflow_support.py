@@ -160,6 +160,9 @@ def validate_config(config: dict, workflow_schema: str | Path) -> ModelConfig:
         for lam in (fig[key] if isinstance(fig[key], list) else [fig[key]]):
             if number_name(lam) not in lams:
                 raise ConfigError(f"figures.{key}: {lam:g} is not a grid λ (grid.lams)")
+    if "png" not in fig["formats"]:
+        raise ConfigError(f"figures.formats: {fig['formats']!r} has no png; png is required (the report shows "
+                          f"it), pdf and svg are written beside it")
     if fig["seed"] >= config["realisations"]:
         raise ConfigError(f"figures.seed: {fig['seed']} is not a realisation (realisations = "
                           f"{config['realisations']}: seeds 0 ... {config['realisations'] - 1})")
@@ -187,6 +190,12 @@ def start_script(smk) -> ModelConfig:
     if smk.log:
         sys.stderr = open(smk.log[0], "w", buffering=1)
     return model_config(smk.config)
+
+
+def figure_paths(smk) -> list[str]:
+    """The files a figure script writes, for :mod:`vtdaf.figures`: the rule's output ``figure`` (the PNG the
+    report shows) and its ``vector`` copies in the other formats of config ``figures.formats``."""
+    return [smk.output.figure, *getattr(smk.output, "vector", [])]
 
 
 def wildcards_scenario(wc) -> tuple[float, float, int]:

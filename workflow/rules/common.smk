@@ -80,6 +80,17 @@ def report_figure(stem, category, label, caption=None):
                   labels={"figure": label})
 
 
+def vector_figures(stem):
+    """The copies of figure ``stem`` in the other formats of config figures.formats (pdf, svg), beside its PNG;
+    a figure rule lists them as output ``vector`` and its script writes [figure, *vector]."""
+    return [f"results/figures/{stem}.{ext}" for ext in FIG["formats"] if ext != "png"]
+
+
+def figure_files(stem):
+    """Every file of figure ``stem``: one per format of config figures.formats."""
+    return [f"results/figures/{stem}.{ext}" for ext in FIG["formats"]]
+
+
 def all_outputs():
     return [
         *FIGURES,
@@ -92,7 +103,7 @@ def all_outputs():
         "results/tables/diagnosis_transfer.parquet",
         "results/tables/diagnosis_spectra.parquet",
         "results/tables/diagnosis_frequencies.parquet",
-        "results/figures/diagnosis.png",
+        *figure_files("diagnosis"),
     ]
 
 

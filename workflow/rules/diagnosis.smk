@@ -21,6 +21,7 @@ rule diagnosis:
         spectra="results/tables/diagnosis_spectra.parquet",
         frequencies="results/tables/diagnosis_frequencies.parquet",
         figure=report_figure("diagnosis", "Dynamics", "Frequency diagnosis"),
+        vector=vector_figures("diagnosis"),
     params:
         config_hash=CONFIG_HASH,
         speeds=DIAGNOSIS_SPEEDS,

@@ -7,6 +7,7 @@ rule fig02_psd:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("fig02_psd", "Irregularity", "Fig. 2"),
+        vector=vector_figures("fig02_psd"),
     params:
         sample_lam=FIG["sample_lam"],
     log:
@@ -22,6 +23,7 @@ rule fig03_profiles:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("fig03_profiles", "Irregularity", "Fig. 3"),
+        vector=vector_figures("fig03_profiles"),
     log:
         "logs/figures/fig03_profiles.log",
     threads: 1
@@ -36,6 +38,7 @@ rule fig04_histories:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("fig04_histories", "Dynamics", "Fig. 4"),
+        vector=vector_figures("fig04_histories"),
     log:
         "logs/figures/fig04_histories.log",
     threads: 1
@@ -50,6 +53,7 @@ rule fig05_longitudinal:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("fig05_longitudinal", "Dynamics", "Fig. 5"),
+        vector=vector_figures("fig05_longitudinal"),
     params:
         config_hash=CONFIG_HASH,
     log:
@@ -65,6 +69,7 @@ rule fig06_daf_map:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("fig06_daf_map", "DAF", "Fig. 6"),
+        vector=vector_figures("fig06_daf_map"),
     log:
         "logs/figures/fig06_daf_map.log",
     threads: 1
@@ -79,6 +84,7 @@ rule fig07_histogram:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("fig07_histogram", "DAF", "Fig. 7"),
+        vector=vector_figures("fig07_histogram"),
     log:
         "logs/figures/fig07_histogram.log",
     threads: 1
@@ -93,6 +99,7 @@ rule fig08_09_contours:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("fig{n}_{which}_contours", "Parameter grid", "Fig. {n}", "fig08_09_contours"),
+        vector=vector_figures("fig{n}_{which}_contours"),
     wildcard_constraints:
         n="08|09",
         which="mu|beta",
@@ -103,23 +110,34 @@ rule fig08_09_contours:
         "../scripts/fig08_09_contours.py"
 
 
-rule fig10_11_speed:
+rule fig10_parameters_speed:
     input:
         fits=rules.combine_fits.output.table,
-        indices=rules.normalisation.output.indices,
-        coefficients=rules.normalisation.output.coefficients,
         scatter=rules.scatter.output.table,
         sources=FIGURE_SOURCES,
     output:
-        figure=report_figure("fig{n}_{which}_speed", "Normalisation", "Fig. {n}", "fig10_11_speed"),
-    wildcard_constraints:
-        n="10|11",
-        which="mu|beta",
+        figure=report_figure("fig10_parameters_speed", "Normalisation", "Fig. 10"),
+        vector=vector_figures("fig10_parameters_speed"),
     log:
-        "logs/figures/fig{n}_{which}_speed.log",
+        "logs/figures/fig10_parameters_speed.log",
     threads: 1
     script:
-        "../scripts/fig10_11_speed.py"
+        "../scripts/fig10_parameters_speed.py"
+
+
+rule fig11_indices_speed:
+    input:
+        indices=rules.normalisation.output.indices,
+        coefficients=rules.normalisation.output.coefficients,
+        sources=FIGURE_SOURCES,
+    output:
+        figure=report_figure("fig11_indices_speed", "Normalisation", "Fig. 11"),
+        vector=vector_figures("fig11_indices_speed"),
+    log:
+        "logs/figures/fig11_indices_speed.log",
+    threads: 1
+    script:
+        "../scripts/fig11_indices_speed.py"
 
 
 rule fig12_lambda:
@@ -131,6 +149,7 @@ rule fig12_lambda:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("fig12_lambda", "Normalisation", "Fig. 12"),
+        vector=vector_figures("fig12_lambda"),
     log:
         "logs/figures/fig12_lambda.log",
     threads: 1
@@ -144,6 +163,7 @@ rule fig13_cdfs:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("fig13_cdfs", "Predictor", "Fig. 13"),
+        vector=vector_figures("fig13_cdfs"),
     params:
         v_kmh=FIG["predictor_speed_kmh"],
     log:
@@ -159,6 +179,7 @@ rule design_vs_empirical:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("design_vs_empirical", "Predictor", "Design DAF vs empirical factors"),
+        vector=vector_figures("design_vs_empirical"),
     log:
         "logs/figures/design_vs_empirical.log",
     threads: 1
@@ -166,22 +187,24 @@ rule design_vs_empirical:
         "../scripts/design_vs_empirical.py"
 
 
-FIGURES = [
-    "results/figures/fig02_psd.png",
-    "results/figures/fig03_profiles.png",
-    "results/figures/fig04_histories.png",
-    "results/figures/fig05_longitudinal.png",
-    "results/figures/fig06_daf_map.png",
-    "results/figures/fig07_histogram.png",
-    "results/figures/fig08_mu_contours.png",
-    "results/figures/fig09_beta_contours.png",
-    "results/figures/fig10_mu_speed.png",
-    "results/figures/fig11_beta_speed.png",
-    "results/figures/fig12_lambda.png",
-    "results/figures/fig13_cdfs.png",
-    "results/figures/design_vs_empirical.png",
-    "results/figures/surface_speed.png",
+# Every figure of stage 8 in every format of config figures.formats (the PNG, and pdf/svg copies beside it).
+FIGURE_STEMS = [
+    "fig02_psd",
+    "fig03_profiles",
+    "fig04_histories",
+    "fig05_longitudinal",
+    "fig06_daf_map",
+    "fig07_histogram",
+    "fig08_mu_contours",
+    "fig09_beta_contours",
+    "fig10_parameters_speed",
+    "fig11_indices_speed",
+    "fig12_lambda",
+    "fig13_cdfs",
+    "design_vs_empirical",
+    "surface_speed",
 ]
+FIGURES = [f for stem in FIGURE_STEMS for f in figure_files(stem)]
 
 
 rule fig_surface_speed:
@@ -190,6 +213,7 @@ rule fig_surface_speed:
         sources=FIGURE_SOURCES,
     output:
         figure=report_figure("surface_speed", "Paper comparison", "mu(v), beta(v) against Eqs. 23-24"),
+        vector=vector_figures("surface_speed"),
     log:
         "logs/figures/surface_speed.log",
     threads: 1

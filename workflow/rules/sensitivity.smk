@@ -47,6 +47,7 @@ rule sensitivity_figure:
     output:
         figure=report("results/figures/sensitivity.png", category="Sensitivity",
                       labels={"figure": "sensitivity"}),
+        vector=vector_figures("sensitivity"),
     log:
         "logs/sensitivity/figure.log",
     threads: 1
@@ -58,3 +59,4 @@ rule sensitivity:
     input:
         rules.sensitivity_combine.output.summary,
         rules.sensitivity_figure.output.figure,
+        rules.sensitivity_figure.output.vector,

@@ -92,6 +92,13 @@ properties:
         description: speed of the conditional CDFs of Fig. 13 and Table 9's conditional values [km/h]
         exclusiveMinimum: 0
         default: 400
+      formats:
+        type: array
+        description: file formats of every figure, written side by side (results/figures/NAME.png, NAME.pdf, NAME.svg); png is required (the report shows it), pdf and svg are vector copies [-]
+        items: {enum: [png, pdf, svg]}
+        minItems: 1
+        uniqueItems: true
+        default: [png]
   sensitivity:
     type: object
     description: the sensitivity study (rule sensitivity), variants of the model against the paper's characteristic values

@@ -6,4 +6,4 @@ from vtdaf import figures, io
 from vtdaf.stats.predictor import PredictorCoefficients
 
 coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
-figures.fig_empirical_comparison(coef, snakemake.output.figure, paper=PredictorCoefficients.paper())
+figures.fig_empirical_comparison(coef, ws.figure_paths(snakemake), paper=PredictorCoefficients.paper())

@@ -16,4 +16,4 @@ for df, path, kind, units in ((transfer, snakemake.output.transfer, "diagnosis_t
                               (spectra, snakemake.output.spectra, "diagnosis_spectra", dg.SPECTRA_UNITS),
                               (frequencies, snakemake.output.frequencies, "diagnosis_frequencies", dg.FREQUENCY_UNITS)):
     io.write_table(df, path, kind=kind, units=units, **meta)
-figures.fig_diagnosis(transfer, spectra, frequencies, snakemake.output.figure)
+figures.fig_diagnosis(transfer, spectra, frequencies, ws.figure_paths(snakemake))

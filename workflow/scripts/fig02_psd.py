@@ -14,5 +14,5 @@ from vtdaf.model.irregularity import spectrum_options
 
 opts = spectrum_options(cfg.irregularity)
 figures.fig2_psd(tables[0]["f_per_m"].to_numpy(), targets, sample["f_per_m"].to_numpy(),
-                 sample["sample_psd_m2_m"].to_numpy() * mm2, snakemake.output.figure,
+                 sample["sample_psd_m2_m"].to_numpy() * mm2, ws.figure_paths(snakemake),
                  band_m=(opts["wavelength_min_m"], opts["wavelength_max_m"]))

@@ -6,4 +6,4 @@ from vtdaf import figures, io
 
 tables = [io.read_table(p, kind="irregularity_profile") for p in snakemake.input.profiles]
 profiles = {f"λ = {t['lam'].iloc[0]:g}, seed {t['seed'].iloc[0]}": t["eta_m"].to_numpy() for t in tables}
-figures.fig3_profiles(tables[0]["x_m"].to_numpy(), profiles, snakemake.output.figure)
+figures.fig3_profiles(tables[0]["x_m"].to_numpy(), profiles, ws.figure_paths(snakemake))

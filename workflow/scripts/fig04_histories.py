@@ -8,4 +8,5 @@ histories = {float(h["v_kmh"].iloc[0]): h for h in (io.read_table(p, kind="histo
 fastener = ws.monitored_fasteners(next(iter(histories.values())))[0]
 peaks = io.read_table(snakemake.input.peaks, kind="peaks")
 x_f = float(peaks.loc[peaks["fastener"] == fastener, "x_m"].iloc[0])
-figures.fig4_histories(histories, fastener, snakemake.output.figure, x_fastener_m=x_f)
+figures.fig4_histories(histories, fastener, ws.figure_paths(snakemake),
+                       x_fastener_m=x_f)

@@ -20,4 +20,4 @@ eq9 = sum(laminated_beam_stress(axle_x[:, j], [2 * model.car.static_wheel_load],
                                 **laminated_track_properties(cfg)) for j in range(4)) / 1e3
 v = float(history["v_kmh"].iloc[0])
 figures.fig5_longitudinal(x_car - x_f, history[f"f{fastener}_subgrade_stress_Pa"].to_numpy() / 1e3, static,
-                          snakemake.output.figure, label_sim=f"simulated, {v:g} km/h", eq9_kPa=eq9)
+                          ws.figure_paths(snakemake), label_sim=f"simulated, {v:g} km/h", eq9_kPa=eq9)

@@ -4,4 +4,4 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
 
-figures.fig6_daf_map(io.read_table(snakemake.input.daf, kind="daf"), snakemake.output.figure)
+figures.fig6_daf_map(io.read_table(snakemake.input.daf, kind="daf"), ws.figure_paths(snakemake))

@@ -6,4 +6,4 @@ from vtdaf import figures, io
 
 daf = io.read_table(snakemake.input.daf, kind="daf")
 fit = io.read_table(snakemake.input.fit, kind="fit").iloc[0]
-figures.fig7_histogram(daf["daf"].to_numpy(), fit, snakemake.output.figure)
+figures.fig7_histogram(daf["daf"].to_numpy(), fit, ws.figure_paths(snakemake))

@@ -9,4 +9,4 @@ which = snakemake.wildcards.which
 grid = study.parameter_grid(io.read_table(snakemake.input.fits, kind="fits"))
 boundary = ws.boundary_coefficients(io.read_table(snakemake.input.regression, kind="regression"),
                                     {"mu": "Eq. 13", "beta": "Eq. 14"}[which])
-figures.fig8_9_contours(grid, which, boundary, snakemake.output.figure)
+figures.fig8_9_contours(grid, which, boundary, ws.figure_paths(snakemake))

@@ -9,4 +9,4 @@ from vtdaf.stats import study
 grid = study.parameter_grid(io.read_table(snakemake.input.fits, kind="fits"))
 coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
 figures.fig12_lambda(grid, io.read_table(snakemake.input.indices, kind="normalisation_indices"), coef,
-                     snakemake.output.figure, band=io.read_table(snakemake.input.scatter, kind="scatter"))
+                     ws.figure_paths(snakemake), band=io.read_table(snakemake.input.scatter, kind="scatter"))

@@ -5,4 +5,4 @@ cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
 
 coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
-figures.fig13_cdfs(coef, float(snakemake.params.v_kmh), snakemake.output.figure)
+figures.fig13_cdfs(coef, float(snakemake.params.v_kmh), ws.figure_paths(snakemake))

@@ -5,5 +5,5 @@ cfg = ws.start_script(snakemake)
 from vtdaf import figures, io
 from vtdaf.model.params import reading_summary
 
-figures.fig_surface_speed(io.read_table(snakemake.input.cells, kind="surface_cells"), snakemake.output.figure,
+figures.fig_surface_speed(io.read_table(snakemake.input.cells, kind="surface_cells"), ws.figure_paths(snakemake),
                           label=reading_summary(cfg))

@@ -4,4 +4,4 @@ from vtdaf import workflow_support as ws
 ws.start_script(snakemake)
 from vtdaf import figures, io
 
-figures.fig_sensitivity(io.read_table(snakemake.input.summary, kind="sensitivity_summary"), snakemake.output.figure)
+figures.fig_sensitivity(io.read_table(snakemake.input.summary, kind="sensitivity_summary"), ws.figure_paths(snakemake))

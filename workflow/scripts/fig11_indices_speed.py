@@ -1,0 +1,9 @@
+"""Fig. 11: the speed indices I_μv (a) and I_βv (b) per λ with the Eq. 17/18 fits."""
+from vtdaf import workflow_support as ws
+
+cfg = ws.start_script(snakemake)
+from vtdaf import figures, io
+
+coef = ws.coefficients_from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+figures.fig11_indices_speed(io.read_table(snakemake.input.indices, kind="normalisation_indices"), coef,
+                            ws.figure_paths(snakemake))
