@@ -6,4 +6,4 @@ from vtdaf import figures, io
 from vtdaf.stats import predictor as pr
 
 coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
-figures.fig13_cdfs(coef, float(snakemake.params.v_kmh), snakemake.output.figure)
+figures.fig13_cdfs(coef, float(snakemake.params.v_kmh), ws.figure_paths(snakemake))
