@@ -138,7 +138,7 @@ def _units(ax):
     assert all(lab and "[" in lab and lab.endswith("]") for lab in labels), labels
 
 
-@pytest.mark.parametrize("which, boundary", [("mu", pr.EQ13_BOUNDARY), ("beta", pr.EQ14_BOUNDARY)])
+@pytest.mark.parametrize("which, boundary", [("mu", paper.EQ13_BOUNDARY), ("beta", paper.EQ14_BOUNDARY)])
 def test_fig8_9_contours_carry_value_labels(grid, which, boundary):
     import matplotlib.pyplot as plt
     from matplotlib.contour import ContourSet
@@ -230,3 +230,22 @@ def test_fig10_and_fig11_are_one_figure_each_with_the_papers_panels(grid):
         labels = [ln.get_label() for ln in ax.get_lines()]
         assert labels == [f"λ = {lam:g}" for lam in sorted(grid["lam"].unique())] + [f"fit, form of {eq}"]
     plt.close(f10), plt.close(f11)
+
+
+def test_design_vs_empirical_draws_eq25_and_the_papers_design_values(tmp_path):
+    import matplotlib.pyplot as plt
+
+    coef = pr.PredictorCoefficients.paper()
+    fig = figures.fig_empirical_comparison(coef, None, paper=coef)
+    ax = fig.axes[0]
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    solid = lines["vtdaf, λ = 0.99, p = 0.95"]
+    v, y = solid.get_data()
+    np.testing.assert_allclose(y, pr.phi(v, 0.99, 0.95, coef), rtol=1e-12)
+    # the Chinese design values of Sec. 4.3 at 300 km/h: 1.9 and 1.3 (paper.SEC43_CHINESE_DESIGN_VALUES)
+    marks = sorted((float(ln.get_xdata()[0]), float(ln.get_ydata()[0])) for ln in ax.get_lines()
+                   if ln.get_marker() == "s")
+    assert marks == [(300.0, 1.3), (300.0, 1.9)]
+    assert ax.get_xlabel() == "train speed v [km/h]" and ax.get_ylabel().endswith("[-]")
+    plt.close(fig)
+    _check(figures.fig_empirical_comparison(coef, tmp_path / "de.png", paper=coef))

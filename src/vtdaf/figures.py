@@ -29,7 +29,7 @@ import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 
-from vtdaf import paper  # noqa: E402
+from vtdaf.paper import SEC43_CHINESE_DESIGN_VALUES  # noqa: E402
 from vtdaf.io import atomic_write  # noqa: E402
 from vtdaf.stats import extremes  # noqa: E402
 from vtdaf.stats import predictor as pr  # noqa: E402
@@ -608,7 +608,7 @@ def fig_empirical_comparison(fitted: pr.PredictorCoefficients, path, paper: pr.P
         delta = emp.EISENMANN_DELTA[cond]
         ax.plot(ve, emp.eisenmann_daf(ve, t, delta), color="0.35", ls=style, lw=1.2,
                 label=f"Eisenmann, t = {t} ({100 * emp.EISENMANN_T[t]:.1f} %), δ = {delta:g} ({cond})")
-    for k, (vc, daf, (lam, p)) in enumerate(paper.SEC43_CHINESE_DESIGN_VALUES):
+    for k, (vc, daf, (lam, p)) in enumerate(SEC43_CHINESE_DESIGN_VALUES):
         ax.plot([vc], [daf], "ks", ms=6, label="Chinese design values [6] (paper Sec. 4.3)" if k == 0 else None)
         ax.annotate(f"{daf:g} (vs λ = {lam:g}, p = {p:g})", (vc, daf), textcoords="offset points", xytext=(6, -10),
                     fontsize=7)
