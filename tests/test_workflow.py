@@ -81,7 +81,7 @@ def test_run_5kmh_reference_reuses_the_grid_runs(tmp_path):
                   "daf={'reference': 'run_5kmh'}")
     assert r.returncode == 0, r.stderr
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", r.stdout + r.stderr, flags=re.M))
-    assert counts["dynamics"] == "12" and "reference" not in counts
+    assert counts["dynamics"] == "11" and counts["dynamics_monitored"] == "1" and "reference" not in counts
 
 
 def test_model_schema_is_generated_from_spec():
@@ -303,10 +303,10 @@ def test_a_killed_run_resumes_to_the_same_bytes(small_runs, tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     a, b = small_runs["2"] / "results", d / "results"
     files = sorted(p.relative_to(b) for p in b.rglob("*.parquet"))
-    # the same files as the uninterrupted -j1 run of the same targets (runs, histories, DAF and fits of the
-    # two samples' six speeds, their irregularity tables, the reference)
+    # the same files as the uninterrupted -j1 run of the same targets (runs, DAF and fits of the two samples'
+    # six speeds, the histories of the figure sample, lambda = 0.632, their irregularity tables, the reference)
     j1 = small_runs["1"] / "results"
     assert files == sorted(p.relative_to(j1) for p in j1.rglob("*.parquet"))
-    assert len(files) == 4 * 12 + 4 + 1
+    assert len(files) == 3 * 12 + 6 + 4 + 1
     differ = [str(p) for p in files if (a / p).read_bytes() != (b / p).read_bytes()]
     assert not differ
