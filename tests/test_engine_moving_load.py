@@ -111,15 +111,11 @@ def test_discrete_fasteners_equal_winkler_in_modal_space(engine_cfg):
         qr, vr = np.zeros(n_f), np.zeros(n_f)
         qr[:nr] = rng.standard_normal(nr) * 1e-4
         vr[:nr] = rng.standard_normal(nr) * 1e-2
-        _, _, qs, vs, qb, vb, zv, vv = sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0,
-                                                         track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
-                                                         load_mode=dyn.LOAD_CONSTANT, p_const=np.zeros(4))
-        ar, as_, ab, av = np.zeros(n_f), np.zeros(qs.shape), np.zeros(qb.shape), np.zeros(10)
-        f_fast, p_out, wr_out = np.zeros(n_f), np.zeros(4), np.zeros(4)
-        dyn.accelerations_once(0.0, qr, vr, qs, vs, qb, vb, zv, vv, 30.0, 10.0,
-                               model.car.wheel_offsets, model.car.veh, np.zeros(4), dyn.LOAD_CONSTANT,
-                               dyn.TRACK_RIGID_SUBSTRUCTURE, np.zeros(4), 0.0, 1.0, 0.0,
-                               *sim._kernel_track_args(model), ar, as_, ab, av, f_fast, p_out, wr_out)
+        state = sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0, track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
+                                  load_mode=dyn.LOAD_CONSTANT, p_const=np.zeros(4))._replace(qr=qr, vr=vr)
+        ar = dyn.accelerations_once(0.0, state, *sim.kernel_args(
+            model, 10.0, np.zeros(4), 1.0, ramp_m=0.0, track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
+            load_mode=dyn.LOAD_CONSTANT, x_c0=30.0)).ar
         expected = -(k_diag * qr[:nr] + c_diag * vr[:nr])
         np.testing.assert_allclose(ar[:nr], expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
 
@@ -171,14 +167,13 @@ def test_fryba_moving_load(engine_cfg, kernel_run, v_m_s):
     assert f_eng.max() == pytest.approx(f_full.max(), rel=0.03)
 
     # Final deflected shape: the same run again, 15 m, through the kernel integrating our state in place.
-    state = [np.array(a, dtype=float) for a in sim.initial_state(
-        model, 0.0, 1.0, np.zeros(4), v_m_s, 0.0, track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
-        load_mode=dyn.LOAD_CONSTANT, p_const=p_const)]
+    state = sim.initial_state(model, 0.0, 1.0, np.zeros(4), v_m_s, 0.0, track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
+                              load_mode=dyn.LOAD_CONSTANT, p_const=p_const)
     kernel_run(model, v_m_s * 3.6, 15.0 / v_m_s, state, dt=2.5e-5, track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
                load_mode=dyn.LOAD_CONSTANT, p_const=p_const)
     x_end = cfg.solver.start_offset_m + 15.0
     s_grid = np.linspace(-5.0, 5.0, 401)
-    w_eng = tr.rail_shape(x_end + s_grid) @ state[0]
+    w_eng = tr.rail_shape(x_end + s_grid) @ state.qr
     w_full = beam.w(s_grid)
     assert w_eng.max() == pytest.approx(w_full.max(), rel=0.03)
     assert s_grid[np.argmax(w_eng)] == pytest.approx(s_grid[np.argmax(w_full)], abs=0.05)

@@ -1,15 +1,24 @@
 """Time-stepping kernels of the vehicle-track coupled model (numba, arrays in, preallocated arrays out).
 
-Nothing here reads files, prints or allocates per step.  :mod:`vtdaf.model.simulate` prepares the arrays,
-checks the time step and turns the outputs into tables.
+Nothing here reads files, prints or allocates per step.  :mod:`vtdaf.model.simulate` prepares the arrays
+(:func:`vtdaf.model.simulate.kernel_args` is the one place that fills the argument groups below), checks
+the time step and turns the outputs into tables.
 
 Sign convention: vertical displacements positive downward (as in [Zhai2020]), forces positive in
 compression, gravity positive.  A body's point a distance ``d`` ahead of its centre moves by ``Z + d * beta``.
 
-Vehicle DOFs (half car on one rail): 0 car bounce, 1 car pitch, 2/3 front bogie bounce/pitch, 4/5 rear bogie
-bounce/pitch, 6-9 wheels 1-4 (wheel 1 leads).  Vehicle parameter vector ``veh``:
-``[m_c, J_c, m_t, J_t, m_w, K_pz, C_pz, K_sz, C_sz, L_c, L_t, G, g]`` (half-car masses and inertias,
-one spring per axle box and per bogie side).
+Vehicle DOFs (half car on one rail), the indices of ``zv``, ``vv`` and the accelerations: ``Z_CAR``,
+``PHI_CAR`` car bounce [m] and pitch [rad]; ``Z_BOGIE1``, ``PHI_BOGIE1`` and ``Z_BOGIE2``, ``PHI_BOGIE2``
+front and rear bogie; ``Z_WHEEL + j`` wheel j = 0-3 (wheel 1 leads).  Vehicle parameter vector ``veh``,
+indices ``VEH_*``: ``[m_c, J_c, m_t, J_t, m_w, K_pz, C_pz, K_sz, C_sz, L_c, L_t, G, g]`` (half-car masses
+[kg] and pitch inertias [kg m^2], one spring [N/m] and damper [N s/m] per axle box and per bogie side, half
+distances between bogie centres and between wheelsets [m], Hertz constant [m N^(-2/3)], gravity [m/s^2]).
+
+Arguments come in groups (numba-typed named tuples, fields read by name so that no call site repeats
+their order): :class:`Run` (the load, the irregularity, which parts move, what is recorded),
+:class:`Track` (the modal track, built once per model), :class:`State` (displacements and velocities,
+updated in place), :class:`Outputs` (peaks and histories, preallocated by the caller) and :class:`Work`
+(one evaluation's accelerations, forces and scratch, see :func:`work_arrays`).
 
 Time integration: Zhai's explicit two-step method ([Zhai2020] sec. 2.6; W. Zhai, Int. J. Numer. Meth. Eng.
 39 (1996) 4199-4214) with psi = phi = 1/2:
@@ -20,14 +29,31 @@ and psi = phi = 0 on the first step.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import rocket_fft  # noqa: F401  (registers scipy.fft for numba)
 import scipy.fft
 from numba import njit
 
+# numba compiles module-level ints in as constants.  The layout constants are all defined here because
+# numba's on-disk cache notices edits to this file only.
+
 # Indices into the scalar track parameter vector ``tp``.
 TP_LENGTH, TP_RAIL_SCALE, TP_KP, TP_CP, TP_KF, TP_CF, TP_KS, TP_CS, TP_SPACING, TP_SLAB_W, TP_BASE_W = range(11)
 N_TP = 11
+
+# Indices of the vehicle DOFs in zv, vv and the vehicle accelerations.  Bogie b (0 front, 1 rear) is at
+# Z_BOGIE1 + BOGIE_STRIDE * b, its wheels at Z_WHEEL + 2 * b and Z_WHEEL + 2 * b + 1.
+Z_CAR, PHI_CAR, Z_BOGIE1, PHI_BOGIE1, Z_BOGIE2, PHI_BOGIE2, Z_WHEEL = 0, 1, 2, 3, 4, 5, 6
+BOGIE_STRIDE = Z_BOGIE2 - Z_BOGIE1
+N_WHEELS = 4
+N_VEH_DOF = Z_WHEEL + N_WHEELS
+
+# Indices into the vehicle parameter vector ``veh`` (units in the module docstring).
+(VEH_MC, VEH_JC, VEH_MT, VEH_JT, VEH_MW, VEH_KPZ, VEH_CPZ, VEH_KSZ, VEH_CSZ, VEH_LC, VEH_LT, VEH_G_HERTZ,
+ VEH_GRAVITY) = range(13)
+N_VEH = 13
 
 # Track modes: the full track, a rigid substructure (slabs and bases held), or a rigid rail.
 TRACK_FULL, TRACK_RIGID_SUBSTRUCTURE, TRACK_RIGID_RAIL = 0, 1, 2
@@ -39,8 +65,104 @@ STATUS_OK, STATUS_NONFINITE, STATUS_BLOWUP = 0, 1, 2
 
 # Columns of the history array: time, car position, then per wheel P and rail displacement, then per
 # monitored fastener six columns.
-HIST_WHEEL_COLS = 2 + 8
+HIST_WHEEL_COLS = 2 + 2 * N_WHEELS
 HIST_PER_FASTENER = 6
+
+# Modal coordinates below are those of unit-modal-mass modes: mode values in kg^(-1/2) (per rail), modal
+# displacements in m kg^(1/2), modal velocities in m kg^(1/2)/s.  n_f fasteners (= sine-transform size),
+# n_s slabs with n_sm modes each, n_b bases with n_bm modes each, n_p slab-base overlaps.
+
+
+class Run(NamedTuple):
+    """One run: the load, the irregularity, which parts of the model move, and what is recorded."""
+
+    load_mode: int            # LOAD_VEHICLE (the car, Hertz contact) or LOAD_CONSTANT (p_const)
+    track_mode: int           # TRACK_FULL, TRACK_RIGID_SUBSTRUCTURE or TRACK_RIGID_RAIL
+    x_c0: float               # car-centre position at t = 0 [m]
+    speed: float              # [m/s]
+    wheel_off: np.ndarray     # (4,) wheel positions ahead of the car centre [m], wheel 1 first
+    veh: np.ndarray           # (N_VEH,) vehicle parameters, indices VEH_*
+    p_const: np.ndarray       # (4,) wheel forces of LOAD_CONSTANT [N]
+    profile: np.ndarray       # vertical irregularity [m] at prof_x0 + k prof_dx (paper Eqs. 2-3: eta)
+    prof_x0: float            # [m]
+    prof_dx: float            # [m]
+    ramp: float               # the irregularity fades in over each wheel's first ``ramp`` metres [m] (0: none)
+    active_w: float           # slabs and bases within this of the car centre are integrated [m] (<= 0: all)
+    window_m: float           # fastener stresses are tracked within this of the car centre [m]
+    blowup_m: float           # a wheel or rail displacement beyond this ends the run [m]
+    monitored: np.ndarray     # (n_mon,) int64 fasteners whose histories are recorded
+    hist_stride: int          # a history row every hist_stride steps
+
+
+class Track(NamedTuple):
+    """The modal track (:class:`vtdaf.model.track.TrackModel` per rail), built once per model."""
+
+    tp: np.ndarray            # (N_TP,) scalars, indices TP_*: length [m], rail mode scale [kg^-1/2],
+                              # fastener k_p [N/m], c_p [N s/m], SCC k_f [N/m^2], c_f [N s/m^2], subgrade
+                              # k_s [N/m^2], c_s [N s/m^2], fastener spacing [m], slab and base width [m]
+    rail_w2: np.ndarray       # (n_f,) squared rail modal frequencies [rad^2/s^2]; zero past n_rm
+    n_rm: int                 # active rail modes (the first n_rm sine modes)
+    psi_f: np.ndarray         # (n_f, n_sm) slab mode values at the fasteners
+    chi_f: np.ndarray         # (n_f, n_bm) base mode values under the fasteners
+    f_slab: np.ndarray        # (n_f,) int64 slab of each fastener
+    f_base: np.ndarray        # (n_f,) int64 base under each fastener
+    slab_w2: np.ndarray       # (n_sm,) squared slab bending frequencies [rad^2/s^2]
+    base_w2: np.ndarray       # (n_bm,) squared base bending frequencies [rad^2/s^2]
+    slab_diag: np.ndarray     # (n_sm,) int_slab psi_m^2 dx [m/kg]: the SCC layer's self term on a slab
+    c_slab: np.ndarray        # (n_p,) int64 slab of each slab-base overlap
+    c_base: np.ndarray        # (n_p,) int64 base of each overlap
+    c_mat: np.ndarray         # (n_p, n_sm, n_bm) int_overlap psi_m chi_n dx [m/kg]
+    base_scc: np.ndarray      # (n_b, n_bm, n_bm) int_{slab-covered part} chi_m chi_n dx [m/kg]
+    base_sub: np.ndarray      # (n_bm,) int_base chi_m^2 dx [m/kg]: the subgrade's self term
+    slab_x0: np.ndarray       # (n_s,) slab start positions [m], sorted
+    slab_len: float           # slab length [m]
+    base_x0: np.ndarray       # (n_b,) base start positions [m], sorted
+    base_len: float           # base length [m]
+    slab_f_start: np.ndarray  # (n_s + 1,) int64 first fastener of each slab (fasteners sorted by slab)
+
+
+class State(NamedTuple):
+    """Displacements and velocities of every DOF (in on entry, out on return; updated in place)."""
+
+    qr: np.ndarray            # (n_f,) rail modal displacements (modes past n_rm stay 0)
+    vr: np.ndarray            # (n_f,) rail modal velocities
+    qs: np.ndarray            # (n_s, n_sm) slab modal displacements
+    vs: np.ndarray
+    qb: np.ndarray            # (n_b, n_bm) base modal displacements
+    vb: np.ndarray
+    zv: np.ndarray            # (N_VEH_DOF,) vehicle displacements [m, rad], indices Z_*, PHI_*
+    vv: np.ndarray            # (N_VEH_DOF,) vehicle velocities [m/s, rad/s]
+
+
+class Outputs(NamedTuple):
+    """What :func:`run_kernel` records, preallocated by the caller (see its docstring)."""
+
+    peak_front: np.ndarray    # (n_f,) [Pa], -inf on entry
+    peak_rear: np.ndarray     # (n_f,) [Pa], -inf on entry
+    max_disp: np.ndarray      # (n_f,) [m], 0 on entry
+    max_vel: np.ndarray       # (n_f,) [m/s], 0 on entry
+    max_acc: np.ndarray       # (n_f,) [m/s^2], 0 on entry
+    extremes: np.ndarray      # (6,)
+    hist: np.ndarray          # (n_rows, HIST_WHEEL_COLS + HIST_PER_FASTENER * n_mon)
+
+
+class Work(NamedTuple):
+    """What one evaluation of the right-hand side writes (and reads: ``act``, ``frozen_scc``)."""
+
+    ar: np.ndarray            # (n_f,) rail modal accelerations
+    as_: np.ndarray           # (n_s, n_sm) slab modal accelerations
+    ab: np.ndarray            # (n_b, n_bm) base modal accelerations
+    av: np.ndarray            # (N_VEH_DOF,) vehicle accelerations [m/s^2, rad/s^2]
+    f_fast: np.ndarray        # (n_f,) fastener forces [N]
+    p_out: np.ndarray         # (4,) wheel/rail forces [N]
+    wr_out: np.ndarray        # (4,) rail displacement under each wheel [m]
+    act: np.ndarray           # (6,) int64 active slabs [act0, act1), bases [act2, act3), fasteners [act4, act5)
+    frozen_scc: np.ndarray    # (n_bm,) SCC forces of the held slabs on one continuous base (see _frozen_scc)
+    phi_w: np.ndarray         # (4, n_f) scratch: rail mode values at the wheels
+    work_n: np.ndarray        # (n_f,) scratch: the rail's side of the sine transform
+    work_n2: np.ndarray       # (n_f,) scratch: wheel positions (first 4)
+    us: np.ndarray            # (n_s, n_sm) scratch: k_p q_s + c_p v_s (the slabs' side of the fasteners)
+    ub: np.ndarray            # (n_b, n_bm) scratch: k_f q_b + c_f v_b (the bases' side of the SCC layer)
 
 
 # Reassociation lets LLVM vectorise the many short modal sums; no-NaN/no-Inf flags are deliberately left
@@ -97,15 +219,10 @@ def _interp(profile, x0, dx, x):
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _accelerations(t, qr, vr, qs, vs, qb, vb, zv, vv,
-                   ar, as_, ab, av,
-                   x_c0, speed, wheel_off, veh, p_const, load_mode, track_mode,
-                   profile, prof_x0, prof_dx, ramp,
-                   tp, rail_w2, n_rm, psi_f, chi_f, f_slab, f_base,
-                   slab_w2, base_w2, slab_diag, c_slab, c_base, c_mat, base_scc, base_sub,
-                   phi_w, work_n, work_n2, us, ub, f_fast, p_out, wr_out, act, frozen_scc):
-    """Accelerations of every DOF at time t; fastener forces, wheel loads and rail-under-wheel displacements
-    are left in ``f_fast``, ``p_out`` and ``wr_out``.
+def _accelerations(t, st, run, trk, w):
+    """Accelerations of every DOF at time t [s] for the state ``st`` (:class:`State`), into ``w.ar``,
+    ``w.as_``, ``w.ab``, ``w.av``; fastener forces, wheel loads and rail-under-wheel displacements are left
+    in ``w.f_fast``, ``w.p_out`` and ``w.wr_out`` (:class:`Work`).
 
     Only slabs ``act[0] <= j < act[1]``, bases ``act[2] <= b < act[3]`` (and the fasteners
     ``act[4] <= i < act[5]`` on those slabs) get new accelerations: the rest of the substructure is at rest
@@ -113,8 +230,16 @@ def _accelerations(t, qr, vr, qs, vs, qb, vb, zv, vv,
 
     One continuous base (a single base under several slabs) is one body: it is always active and all its
     modes get accelerations.  The SCC forces of the slabs that hold their state are then constant; their
-    generalised forces on the base come summed in ``frozen_scc`` (n_bm,) (see :func:`_frozen_scc`), so
+    generalised forces on the base come summed in ``w.frozen_scc`` (n_bm,) (see :func:`_frozen_scc`), so
     that a step costs the active slabs only, not all of them."""
+    qr, vr, qs, vs, qb, vb, zv, vv = st.qr, st.vr, st.qs, st.vs, st.qb, st.vb, st.zv, st.vv
+    ar, as_, ab, av = w.ar, w.as_, w.ab, w.av
+    f_fast, p_out, wr_out, act, frozen_scc = w.f_fast, w.p_out, w.wr_out, w.act, w.frozen_scc
+    phi_w, work_n, work_n2, us, ub = w.phi_w, w.work_n, w.work_n2, w.us, w.ub
+    load_mode, track_mode, x_c0, speed = run.load_mode, run.track_mode, run.x_c0, run.speed
+    wheel_off, veh, p_const, ramp = run.wheel_off, run.veh, run.p_const, run.ramp
+    tp, rail_w2, n_rm, psi_f, chi_f, f_slab = trk.tp, trk.rail_w2, trk.n_rm, trk.psi_f, trk.chi_f, trk.f_slab
+    c_slab, c_base, c_mat = trk.c_slab, trk.c_base, trk.c_mat
     length = tp[TP_LENGTH]
     scale = tp[TP_RAIL_SCALE]
     kp = tp[TP_KP]
@@ -140,41 +265,44 @@ def _accelerations(t, qr, vr, qs, vs, qb, vb, zv, vv,
         if load_mode == LOAD_CONSTANT:
             p_out[j] = p_const[j]
         else:
-            eta = _interp(profile, prof_x0, prof_dx, x_w[j])
+            eta = _interp(run.profile, run.prof_x0, run.prof_dx, x_w[j])
             if ramp > 0.0:
                 fade = (x_w[j] - (x_c0 + wheel_off[j])) / ramp
                 if fade < 1.0:
                     eta *= max(fade, 0.0)
-            dz = zv[6 + j] - wr - eta
+            dz = zv[Z_WHEEL + j] - wr - eta
             # written so that a NaN compression gives a NaN force (caught by the guard), not contact loss
-            p_out[j] = 0.0 if dz <= 0.0 else (dz / veh[11]) ** 1.5
+            p_out[j] = 0.0 if dz <= 0.0 else (dz / veh[VEH_G_HERTZ]) ** 1.5
 
     # --- vehicle (half car) ---
     if load_mode == LOAD_VEHICLE:
-        mc, jc, mt, jt, mw = veh[0], veh[1], veh[2], veh[3], veh[4]
-        kpz, cpz, ksz, csz, lc, lt, g = veh[5], veh[6], veh[7], veh[8], veh[9], veh[10], veh[12]
+        mc, jc, mt, jt, mw = veh[VEH_MC], veh[VEH_JC], veh[VEH_MT], veh[VEH_JT], veh[VEH_MW]
+        kpz, cpz, ksz, csz = veh[VEH_KPZ], veh[VEH_CPZ], veh[VEH_KSZ], veh[VEH_CSZ]
+        lc, lt, g = veh[VEH_LC], veh[VEH_LT], veh[VEH_GRAVITY]
         fc = mc * g
         mcb = 0.0
         for b in range(2):
             db = lc if b == 0 else -lc
-            zt = zv[2 + 2 * b]
-            bt = zv[3 + 2 * b]
-            fs = ksz * (zv[0] + db * zv[1] - zt) + csz * (vv[0] + db * vv[1] - vv[2 + 2 * b])
+            iz = Z_BOGIE1 + BOGIE_STRIDE * b
+            ip = PHI_BOGIE1 + BOGIE_STRIDE * b
+            zt = zv[iz]
+            bt = zv[ip]
+            fs = ksz * (zv[Z_CAR] + db * zv[PHI_CAR] - zt) + csz * (vv[Z_CAR] + db * vv[PHI_CAR] - vv[iz])
             fc -= fs
             mcb -= db * fs
             ft = mt * g + fs
             mtb = 0.0
-            for w in range(2):
-                dw = lt if w == 0 else -lt
-                iw = 6 + 2 * b + w
-                fp = kpz * (zt + dw * bt - zv[iw]) + cpz * (vv[2 + 2 * b] + dw * vv[3 + 2 * b] - vv[iw])
+            for k in range(2):
+                dw = lt if k == 0 else -lt
+                iw = Z_WHEEL + 2 * b + k
+                fp = kpz * (zt + dw * bt - zv[iw]) + cpz * (vv[iz] + dw * vv[ip] - vv[iw])
                 ft -= fp
                 mtb -= dw * fp
-                av[iw] = (mw * g + fp - p_out[2 * b + w]) / mw
-            av[2 + 2 * b] = ft / mt
-            av[3 + 2 * b] = mtb / jt
-        av[0] = fc / mc
-        av[1] = mcb / jc
+                av[iw] = (mw * g + fp - p_out[2 * b + k]) / mw
+            av[iz] = ft / mt
+            av[ip] = mtb / jt
+        av[Z_CAR] = fc / mc
+        av[PHI_CAR] = mcb / jc
 
     if track_mode == TRACK_RIGID_RAIL:
         return
@@ -213,6 +341,8 @@ def _accelerations(t, qr, vr, qs, vs, qb, vb, zv, vv,
         return
 
     # --- slabs: fastener loads, SCC self term (diagonal), bending ---
+    slab_w2, slab_diag, base_w2, base_sub = trk.slab_w2, trk.slab_diag, trk.base_w2, trk.base_sub
+    base_scc = trk.base_scc
     s_lo, s_hi, b_lo, b_hi, f_lo, f_hi = act[0], act[1], act[2], act[3], act[4], act[5]
     for j in range(s_lo, s_hi):
         for m in range(n_sm):
@@ -232,36 +362,33 @@ def _accelerations(t, qr, vr, qs, vs, qb, vb, zv, vv,
             for p in range(n_bm):
                 acc -= base_scc[b, m, p] * ub[b, p]
             ab[b, m] = acc
-    # --- slab-base coupling through the SCC layer (acting on whichever side is active) ---
-    if n_b == 1 and n_s > 1:
-        # one continuous base: the held slabs' part is in frozen_scc; each active pair's matrix read once
+    # --- slab-base coupling through the SCC layer, overlap p: C_p ub on the slab, C_p^T us on the base ---
+    # Each side gets the force when it is active.  On one continuous base the held slabs' share is the
+    # constant frozen_scc, so there an overlap pushes on the base only when its slab is active.
+    one_base = n_b == 1 and n_s > 1
+    if one_base:
         for q in range(n_bm):
             ab[0, q] += frozen_scc[q]
-        for p in range(c_slab.shape[0]):
-            j = c_slab[p]
-            if s_lo <= j < s_hi:
-                for m in range(n_sm):
-                    acc = 0.0
-                    usm = kf * qs[j, m] + cf * vs[j, m]
-                    for q in range(n_bm):
-                        acc += c_mat[p, m, q] * ub[0, q]
-                        ab[0, q] += c_mat[p, m, q] * usm
-                    as_[j, m] += acc
-        return
     for p in range(c_slab.shape[0]):
         j = c_slab[p]
         b = c_base[p]
-        if s_lo <= j < s_hi:
-            for m in range(n_sm):
-                acc = 0.0
-                for q in range(n_bm):
-                    acc += c_mat[p, m, q] * ub[b, q]
-                as_[j, m] += acc
-        if b_lo <= b < b_hi:
-            for m in range(n_sm):
+        slab_on = s_lo <= j < s_hi
+        base_on = b_lo <= b < b_hi and (slab_on or not one_base)
+        if not (slab_on or base_on):
+            continue
+        for m in range(n_sm):
+            acc = 0.0
+            if base_on:
+                # both directions in one pass, so that C_p (10 x 480 values on one sine base) is read once
                 usm = kf * qs[j, m] + cf * vs[j, m]
                 for q in range(n_bm):
+                    acc += c_mat[p, m, q] * ub[b, q]
                     ab[b, q] += c_mat[p, m, q] * usm
+            else:
+                for q in range(n_bm):
+                    acc += c_mat[p, m, q] * ub[b, q]
+            if slab_on:
+                as_[j, m] += acc
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -315,38 +442,62 @@ def _point_value(shapes, i, body, x):
     return acc
 
 
+@njit(cache=True)
+def work_arrays(st, run, trk):
+    """The :class:`Work` arrays of one right-hand-side evaluation for this state, zeroed; everything active."""
+    n = trk.psi_f.shape[0]
+    n_w = run.wheel_off.shape[0]
+    act = np.zeros(6, dtype=np.int64)
+    act[1], act[3], act[5] = st.qs.shape[0], st.qb.shape[0], n
+    return Work(ar=np.zeros(st.qr.shape[0]), as_=np.zeros(st.qs.shape), ab=np.zeros(st.qb.shape),
+                av=np.zeros(N_VEH_DOF), f_fast=np.zeros(n), p_out=np.zeros(n_w), wr_out=np.zeros(n_w), act=act,
+                frozen_scc=np.zeros(st.qb.shape[1]), phi_w=np.zeros((n_w, st.qr.shape[0])), work_n=np.zeros(n),
+                work_n2=np.zeros(n), us=np.zeros(st.qs.shape), ub=np.zeros(st.qb.shape))
+
+
+def output_arrays(n_f, n_rows, n_monitored):
+    """:class:`Outputs` for ``n_f`` fasteners and ``n_rows`` history rows of ``n_monitored`` fasteners, in
+    the state :func:`run_kernel` expects on entry (peaks -inf, maxima 0, unfilled history rows NaN)."""
+    return Outputs(peak_front=np.full(n_f, -np.inf), peak_rear=np.full(n_f, -np.inf), max_disp=np.zeros(n_f),
+                   max_vel=np.zeros(n_f), max_acc=np.zeros(n_f), extremes=np.zeros(6),
+                   hist=np.full((n_rows, HIST_WHEEL_COLS + HIST_PER_FASTENER * n_monitored), np.nan))
+
+
 @njit(cache=True, fastmath=FASTMATH)
-def run_kernel(n_steps, dt, x_c0, speed, wheel_off, veh, p_const, load_mode, track_mode,
-               profile, prof_x0, prof_dx, ramp,
-               tp, rail_w2, n_rm, psi_f, chi_f, f_slab, f_base,
-               slab_w2, base_w2, slab_diag, c_slab, c_base, c_mat, base_scc, base_sub,
-               slab_x0, slab_len, base_x0, base_len, slab_f_start, active_w,
-               window_m, monitored, hist_stride, blowup_m,
-               qr, vr, qs, vs, qb, vb, zv, vv,
-               peak_front, peak_rear, max_disp, max_vel, max_acc, extremes, hist):
+def run_kernel(n_steps, dt, run, trk, st, out):
     """Integrate the coupled system over ``n_steps`` steps of ``dt`` [s].
 
-    State arrays (``qr``... ``vv``) hold the initial state on entry and the final state on return.
-    Outputs, all preallocated by the caller:
+    ``run`` (:class:`Run`) and ``trk`` (:class:`Track`) are read only.  ``st`` (:class:`State`) holds the
+    initial state on entry and the final state on return.  ``out`` (:class:`Outputs`), preallocated by the
+    caller:
 
     * ``peak_front[i]``, ``peak_rear[i]``: peak subgrade-surface stress [Pa] at fastener i while the car
-      centre is behind it (front bogie) or past it (rear bogie), both within ``window_m`` of the centre;
+      centre is behind it (front bogie) or past it (rear bogie), both within ``run.window_m`` of the centre;
       -inf where never evaluated;
     * ``max_disp``, ``max_vel``, ``max_acc``: peak |displacement| [m], |velocity| [m/s], |acceleration|
       [m/s^2] of the base under each fastener while within the window;
     * ``extremes``: [max wheel force, min wheel force, max rail displacement under a wheel, max fastener
       force, max SCC stress, max subgrade stress];
-    * ``hist``: every ``hist_stride``-th step, the columns described by ``HIST_*`` in this module.
+    * ``hist``: every ``run.hist_stride``-th step, the columns described by ``HIST_*`` in this module.
 
     Returns (status, step): status 0 on success, 1 on a non-finite value, 2 when a wheel displacement
-    exceeds ``blowup_m``; step is the step at which it stopped.
+    exceeds ``run.blowup_m``; step is the step at which it stopped.
     """
+    qr, vr, qs, vs, qb, vb, zv, vv = st.qr, st.vr, st.qs, st.vs, st.qb, st.vb, st.zv, st.vv
+    peak_front, peak_rear, extremes, hist = out.peak_front, out.peak_rear, out.extremes, out.hist
+    max_disp, max_vel, max_acc = out.max_disp, out.max_vel, out.max_acc
+    x_c0, speed, load_mode, track_mode = run.x_c0, run.speed, run.load_mode, run.track_mode
+    active_w, window_m, blowup_m = run.active_w, run.window_m, run.blowup_m
+    monitored, hist_stride = run.monitored, run.hist_stride
+    tp, n_rm, psi_f, chi_f, f_slab, f_base = trk.tp, trk.n_rm, trk.psi_f, trk.chi_f, trk.f_slab, trk.f_base
+    c_slab, c_mat, slab_f_start = trk.c_slab, trk.c_mat, trk.slab_f_start
+    slab_x0, slab_len, base_x0, base_len = trk.slab_x0, trk.slab_len, trk.base_x0, trk.base_len
     n = psi_f.shape[0]
     n_sm = psi_f.shape[1]
     n_bm = chi_f.shape[1]
     n_s = qs.shape[0]
     n_b = qb.shape[0]
-    n_w = wheel_off.shape[0]
+    n_w = run.wheel_off.shape[0]
     n_dof_r = qr.shape[0]
     spacing = tp[TP_SPACING]
     ks = tp[TP_KS]
@@ -356,38 +507,23 @@ def run_kernel(n_steps, dt, x_c0, speed, wheel_off, veh, p_const, load_mode, tra
     bw = tp[TP_BASE_W]
     sw = tp[TP_SLAB_W]
 
-    ar = np.zeros(n_dof_r)
-    as_ = np.zeros((n_s, n_sm))
-    ab = np.zeros((n_b, n_bm))
-    av = np.zeros(10)
+    w = work_arrays(st, run, trk)
+    ar, as_, ab, av = w.ar, w.as_, w.ab, w.av
+    f_fast, p_out, wr_out, act, frozen_scc = w.f_fast, w.p_out, w.wr_out, w.act, w.frozen_scc
+    # the previous step's accelerations, for the two-step formula
     ar0 = np.zeros(n_dof_r)
     as0 = np.zeros((n_s, n_sm))
     ab0 = np.zeros((n_b, n_bm))
-    av0 = np.zeros(10)
-    phi_w = np.zeros((n_w, n_dof_r))
-    work_n = np.zeros(n)
-    work_n2 = np.zeros(n)
-    us = np.zeros((n_s, n_sm))
-    ub = np.zeros((n_b, n_bm))
-    f_fast = np.zeros(n)
-    p_out = np.zeros(n_w)
-    wr_out = np.zeros(n_w)
-    act = np.zeros(6, dtype=np.int64)
+    av0 = np.zeros(N_VEH_DOF)
     _update_active(x_c0, active_w, slab_x0, slab_len, base_x0, base_len, slab_f_start, act)
     # one continuous base under jointed slabs: the held slabs' SCC forces on it, renewed when the set changes
     one_base = n_b == 1 and n_s > 1
-    frozen_scc = np.zeros(n_bm)
     frozen_set = np.zeros(2, dtype=np.int64)
     if one_base:
         _frozen_scc(qs, vs, kf, cf, c_slab, c_mat, act, frozen_scc)
         frozen_set[0], frozen_set[1] = act[0], act[1]
 
-    _accelerations(0.0, qr, vr, qs, vs, qb, vb, zv, vv, ar, as_, ab, av,
-                   x_c0, speed, wheel_off, veh, p_const, load_mode, track_mode,
-                   profile, prof_x0, prof_dx, ramp,
-                   tp, rail_w2, n_rm, psi_f, chi_f, f_slab, f_base,
-                   slab_w2, base_w2, slab_diag, c_slab, c_base, c_mat, base_scc, base_sub,
-                   phi_w, work_n, work_n2, us, ub, f_fast, p_out, wr_out, act, frozen_scc)
+    _accelerations(0.0, st, run, trk, w)
     for e in range(extremes.shape[0]):
         extremes[e] = -np.inf
     extremes[1] = np.inf
@@ -420,7 +556,7 @@ def run_kernel(n_steps, dt, x_c0, speed, wheel_off, veh, p_const, load_mode, tra
                     vb[b, m] += b1 * ab[b, m] + b2 * ab0[b, m]
                     ab0[b, m] = ab[b, m]
         if integrate_vehicle:
-            for d in range(10):
+            for d in range(N_VEH_DOF):
                 zv[d] += vv[d] * dt + a1 * av[d] + a2 * av0[d]
                 vv[d] += b1 * av[d] + b2 * av0[d]
                 av0[d] = av[d]
@@ -430,12 +566,7 @@ def run_kernel(n_steps, dt, x_c0, speed, wheel_off, veh, p_const, load_mode, tra
             if one_base and (act[0] != frozen_set[0] or act[1] != frozen_set[1]):
                 _frozen_scc(qs, vs, kf, cf, c_slab, c_mat, act, frozen_scc)
                 frozen_set[0], frozen_set[1] = act[0], act[1]
-        _accelerations(t, qr, vr, qs, vs, qb, vb, zv, vv, ar, as_, ab, av,
-                       x_c0, speed, wheel_off, veh, p_const, load_mode, track_mode,
-                       profile, prof_x0, prof_dx, ramp,
-                       tp, rail_w2, n_rm, psi_f, chi_f, f_slab, f_base,
-                       slab_w2, base_w2, slab_diag, c_slab, c_base, c_mat, base_scc, base_sub,
-                       phi_w, work_n, work_n2, us, ub, f_fast, p_out, wr_out, act, frozen_scc)
+        _accelerations(t, st, run, trk, w)
 
         # --- guards: a NaN or a runaway ends the run; checked on the cheap wheel quantities ---
         bad = False
@@ -445,7 +576,7 @@ def run_kernel(n_steps, dt, x_c0, speed, wheel_off, veh, p_const, load_mode, tra
         if bad:
             return STATUS_NONFINITE, step
         for j in range(n_w):
-            if abs(wr_out[j]) > blowup_m or (integrate_vehicle and abs(zv[6 + j]) > blowup_m):
+            if abs(wr_out[j]) > blowup_m or (integrate_vehicle and abs(zv[Z_WHEEL + j]) > blowup_m):
                 return STATUS_BLOWUP, step
 
         # --- outputs ---
@@ -495,7 +626,7 @@ def run_kernel(n_steps, dt, x_c0, speed, wheel_off, veh, p_const, load_mode, tra
             hist[n_hist, 1] = x_c
             for j in range(n_w):
                 hist[n_hist, 2 + j] = p_out[j]
-                hist[n_hist, 6 + j] = wr_out[j]
+                hist[n_hist, 2 + N_WHEELS + j] = wr_out[j]
             for mi in range(monitored.shape[0]):
                 i = monitored[mi]
                 col = HIST_WHEEL_COLS + HIST_PER_FASTENER * mi
@@ -515,21 +646,10 @@ def run_kernel(n_steps, dt, x_c0, speed, wheel_off, veh, p_const, load_mode, tra
     return STATUS_OK, n_steps
 
 
-@njit(cache=True)
-def accelerations_once(t, qr, vr, qs, vs, qb, vb, zv, vv, x_c0, speed, wheel_off, veh, p_const,
-                       load_mode, track_mode, profile, prof_x0, prof_dx, ramp,
-                       tp, rail_w2, n_rm, psi_f, chi_f, f_slab, f_base,
-                       slab_w2, base_w2, slab_diag, c_slab, c_base, c_mat, base_scc, base_sub,
-                       ar, as_, ab, av, f_fast, p_out, wr_out):
-    """One evaluation of the kernel's right-hand side (for tests against the assembled matrices)."""
-    n = psi_f.shape[0]
-    phi_w = np.zeros((wheel_off.shape[0], qr.shape[0]))
-    us = np.zeros(qs.shape)
-    ub = np.zeros(qb.shape)
-    _accelerations(t, qr, vr, qs, vs, qb, vb, zv, vv, ar, as_, ab, av,
-                   x_c0, speed, wheel_off, veh, p_const, load_mode, track_mode,
-                   profile, prof_x0, prof_dx, ramp,
-                   tp, rail_w2, n_rm, psi_f, chi_f, f_slab, f_base,
-                   slab_w2, base_w2, slab_diag, c_slab, c_base, c_mat, base_scc, base_sub,
-                   phi_w, np.zeros(n), np.zeros(n), us, ub, f_fast, p_out, wr_out,
-                   np.array([0, qs.shape[0], 0, qb.shape[0], 0, n], dtype=np.int64), np.zeros(qb.shape[1]))
+def accelerations_once(t, st, run, trk):
+    """One evaluation of the kernel's right-hand side at time t [s] and state ``st``, everything active (for
+    tests against the assembled matrices); returns the :class:`Work` arrays, accelerations in ``ar``,
+    ``as_``, ``ab``, ``av``."""
+    w = work_arrays(st, run, trk)
+    _accelerations(t, st, run, trk, w)
+    return w

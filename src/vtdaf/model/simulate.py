@@ -107,7 +107,7 @@ class DynamicRun:
     scc_stress_max_Pa: float
     subgrade_stress_max_Pa: float
     monitored: np.ndarray
-    history: np.ndarray  # see dynamics.HIST_*; rows = samples
+    history: np.ndarray  # see kernels.HIST_*; rows = samples
     stability: object = None
 
 
@@ -123,18 +123,43 @@ def history_columns(monitored: np.ndarray) -> list[tuple[str, str]]:
     return cols
 
 
-def _kernel_track_args(model: Model):
-    t = model.track
-    return (model.tp, t.rail_omega2, t.n_rail_modes, t.psi_f, t.chi_f, t.fastener_slab, t.fastener_base,
-            t.slab_omega2, t.base_omega2, t.slab_scc_diag, t.couple_slab, t.couple_base, t.couple_matrix,
-            t.base_scc, t.base_sub_diag)
+BLOWUP_M = 0.1  # a wheel or rail displacement beyond this ends a run [m]
 
 
-def _active_args(model: Model):
-    t = model.track
-    start = np.searchsorted(t.fastener_slab, np.arange(t.n_slabs + 1)).astype(np.int64)
-    return (t.slab_x0, t.slab_modes.length_m, t.base_x0, t.base_modes.length_m, start,
-            float(model.cfg.solver.active_window_m))
+def kernel_args(model: Model, speed_m_s: float, profile: np.ndarray, profile_dx: float, *,
+                profile_x0: float = 0.0, ramp_m: float | None = None, track_mode: int = dyn.TRACK_FULL,
+                load_mode: int = dyn.LOAD_VEHICLE, p_const: np.ndarray | None = None, x_c0: float | None = None,
+                monitored=(), hist_stride: int = 1) -> tuple[dyn.Run, dyn.Track]:
+    """The kernels' input groups ``(run, track)`` (:class:`vtdaf.model.kernels.Run`, ``Track``): the one
+    place that fills them, for ``run_kernel(n_steps, dt, *kernel_args(...), state, outputs)`` and
+    ``accelerations_once(t, state, *kernel_args(...))``.
+
+    ``speed_m_s`` [m/s]; ``profile`` the irregularity [m] sampled every ``profile_dx`` [m] from
+    ``profile_x0``; ``ramp_m`` [m] its fade-in length (default ``solver.ramp_length_m``); ``p_const`` the four
+    wheel forces of ``LOAD_CONSTANT`` [N] (default 0); ``x_c0`` the car centre at t = 0 [m] (default
+    :meth:`Model.x_centre0`); ``monitored`` the fasteners whose histories are kept, a row every
+    ``hist_stride`` steps.  The active window, the stress window and the blow-up limit come from the model.
+    Scalars are cast to float and int here so that every caller hits the same compiled kernel.
+    """
+    car, t, cfg = model.car, model.track, model.cfg
+    run = dyn.Run(
+        load_mode=int(load_mode), track_mode=int(track_mode),
+        x_c0=float(model.x_centre0() if x_c0 is None else x_c0), speed=float(speed_m_s),
+        wheel_off=car.wheel_offsets, veh=car.veh,
+        p_const=np.zeros(dyn.N_WHEELS) if p_const is None else np.asarray(p_const, dtype=float),
+        profile=np.ascontiguousarray(profile, dtype=float), prof_x0=float(profile_x0), prof_dx=float(profile_dx),
+        ramp=float(cfg.solver.ramp_length_m if ramp_m is None else ramp_m),
+        active_w=float(cfg.solver.active_window_m), window_m=float(model.window_m), blowup_m=BLOWUP_M,
+        monitored=np.asarray(monitored, dtype=np.int64), hist_stride=int(hist_stride))
+    # Fasteners are numbered along the track, so each slab's are a contiguous range starting here.
+    slab_f_start = np.searchsorted(t.fastener_slab, np.arange(t.n_slabs + 1)).astype(np.int64)
+    track = dyn.Track(
+        tp=model.tp, rail_w2=t.rail_omega2, n_rm=int(t.n_rail_modes), psi_f=t.psi_f, chi_f=t.chi_f,
+        f_slab=t.fastener_slab, f_base=t.fastener_base, slab_w2=t.slab_omega2, base_w2=t.base_omega2,
+        slab_diag=t.slab_scc_diag, c_slab=t.couple_slab, c_base=t.couple_base, c_mat=t.couple_matrix,
+        base_scc=t.base_scc, base_sub=t.base_sub_diag, slab_x0=t.slab_x0, slab_len=float(t.slab_modes.length_m),
+        base_x0=t.base_x0, base_len=float(t.base_modes.length_m), slab_f_start=slab_f_start)
+    return run, track
 
 
 def _static_configuration(model: Model, x_c: float, profile_x: np.ndarray, profile: np.ndarray, ramp_m: float,
@@ -154,7 +179,7 @@ def _static_configuration(model: Model, x_c: float, profile_x: np.ndarray, profi
             q = static_solve(system, f)
     wr = track.rail_shape(x_w)[:, :system.n_rail] @ q[:system.n_rail]
     eta = np.zeros(4) if ramp_m > 0 else np.interp(x_w, profile_x, profile)
-    zv = static_state(car, wr, eta) if with_car else np.zeros(10)
+    zv = static_state(car, wr, eta) if with_car else np.zeros(dyn.N_VEH_DOF)
     return q, zv
 
 
@@ -180,7 +205,7 @@ def initial_state(model: Model, profile_x0: float, profile_dx: float, profile: n
     system, track = model.system, model.track
     qr, qs, qb = system.split(q, track)
     vr, vs, vb = system.split(dq, track)
-    return qr, vr, qs, vs, qb, vb, zv, vv
+    return dyn.State(qr, vr, qs, vs, qb, vb, zv, vv)
 
 
 def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: float, *,
@@ -215,7 +240,7 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
         p_const = np.zeros(4)
     state = initial if initial is not None else initial_state(
         model, profile_x0, profile_dx, profile, speed, ramp, track_mode, load_mode, p_const)
-    qr, vr, qs, vs, qb, vb, zv, vv = (np.array(a, dtype=float, copy=True) for a in state)
+    state = dyn.State(*(np.array(a, dtype=float, copy=True) for a in state))
 
     n_f = model.track.n_dst
     if monitored is None:
@@ -226,32 +251,25 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
     if np.any(mon >= n_f):
         raise SimulationError(f"{label}: solver.monitored_fasteners must be < {n_f}, got {monitored}")
     stride = max(1, -(-n_steps // cfg.solver.max_history_samples))
-    hist = np.full((n_steps // stride, dyn.HIST_WHEEL_COLS + dyn.HIST_PER_FASTENER * mon.size), np.nan)
-    peak_front = np.full(n_f, -np.inf)
-    peak_rear = np.full(n_f, -np.inf)
-    max_disp = np.zeros(n_f)
-    max_vel = np.zeros(n_f)
-    max_acc = np.zeros(n_f)
-    extremes = np.zeros(6)
+    out = dyn.output_arrays(n_f, n_steps // stride, mon.size)
+    args = kernel_args(model, speed, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp, track_mode=track_mode,
+                       load_mode=load_mode, p_const=p_const, monitored=mon, hist_stride=stride)
 
     t0 = time.perf_counter()
-    status, step = dyn.run_kernel(
-        n_steps, dt, model.x_centre0(), speed, model.car.wheel_offsets, model.car.veh, np.asarray(p_const, float),
-        load_mode, track_mode, np.ascontiguousarray(profile, dtype=float), profile_x0, profile_dx, ramp,
-        *_kernel_track_args(model), *_active_args(model), model.window_m, mon, stride, 0.1,
-        qr, vr, qs, vs, qb, vb, zv, vv, peak_front, peak_rear, max_disp, max_vel, max_acc, extremes, hist)
+    status, step = dyn.run_kernel(n_steps, dt, *args, state, out)
     wall = time.perf_counter() - t0
     if status != dyn.STATUS_OK:
         what = "a non-finite value (NaN or infinity)" if status == dyn.STATUS_NONFINITE else \
-            "a wheel or rail displacement beyond 0.1 m (the solution blew up)"
+            f"a wheel or rail displacement beyond {BLOWUP_M:g} m (the solution blew up)"
         raise SimulationError(f"{label}: {what} at t = {step * dt:.5f} s (step {step} of {n_steps}); "
                               f"try a smaller solver.dt_s or check the parameters")
+    ext = out.extremes
     return DynamicRun(
         v_kmh=v_kmh, dt_s=dt, n_steps=n_steps, wall_s=wall, fastener_x_m=model.track.fastener_x.copy(),
-        peak_front_Pa=peak_front, peak_rear_Pa=peak_rear, base_disp_max_m=max_disp, base_vel_max_m_s=max_vel,
-        base_acc_max_m_s2=max_acc, wheel_force_max_N=extremes[0], wheel_force_min_N=extremes[1],
-        rail_disp_max_m=extremes[2], fastener_force_max_N=extremes[3], scc_stress_max_Pa=extremes[4],
-        subgrade_stress_max_Pa=extremes[5], monitored=mon, history=hist, stability=lim)
+        peak_front_Pa=out.peak_front, peak_rear_Pa=out.peak_rear, base_disp_max_m=out.max_disp,
+        base_vel_max_m_s=out.max_vel, base_acc_max_m_s2=out.max_acc, wheel_force_max_N=ext[0],
+        wheel_force_min_N=ext[1], rail_disp_max_m=ext[2], fastener_force_max_N=ext[3], scc_stress_max_Pa=ext[4],
+        subgrade_stress_max_Pa=ext[5], monitored=mon, history=out.hist, stability=lim)
 
 
 @dataclass
