@@ -13,6 +13,7 @@ import pytest
 from vtdaf.model import diagnosis as dg
 from vtdaf import io
 from vtdaf.model import params
+from vtdaf.model.kernels import VEH_G_HERTZ, VEH_MW
 from vtdaf.model.simulate import build_model, run_dynamic
 from vtdaf.model.system import rail_load_vector, static_solve, subgrade_stress_readout
 from vtdaf.model.vehicle import hertz_stiffness, suspension_matrices, uncoupled_frequencies_hz
@@ -49,7 +50,7 @@ def _dense_coupled(model, x_car, fastener, f_hz):
     k[n:, n:] += kv
     c[n:, n:] += cv
     m[n:, n:] = np.diag(car.masses)
-    kh = hertz_stiffness(car.static_wheel_load, car.veh[11])
+    kh = hertz_stiffness(car.static_wheel_load, car.veh[VEH_G_HERTZ])
     b = np.zeros((4, n + 10))
     b[:, :nr] = -track.rail_shape(x_car + car.wheel_offsets)[:, :nr]
     b[np.arange(4), n + 6 + np.arange(4)] = 1.0
@@ -142,7 +143,7 @@ def test_vehicle_receptance_limits(small):
     car = small.car
     w = 2 * np.pi * 2000.0
     r = dg.vehicle_receptance(car, w)
-    assert np.allclose(np.diag(r), -1.0 / (car.veh[4] * w * w), rtol=2e-3)
+    assert np.allclose(np.diag(r), -1.0 / (car.veh[VEH_MW] * w * w), rtol=2e-3)
     assert np.abs(r - np.diag(np.diag(r))).max() < 1e-3 * np.abs(np.diag(r)).max()
     assert np.allclose(r, r.T, rtol=1e-10, atol=0)
 

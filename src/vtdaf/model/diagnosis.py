@@ -53,6 +53,7 @@ from scipy.linalg import lu_factor, lu_solve, solve
 from scipy.sparse.csgraph import connected_components
 
 from vtdaf.model.irregularity import spectrum_options
+from vtdaf.model.kernels import N_VEH_DOF, N_WHEELS, VEH_G_HERTZ, Z_WHEEL
 from vtdaf.model.params import ModelConfig
 from vtdaf.model.simulate import KMH, SimulationError, history_columns, run_dynamic
 from vtdaf.model.vehicle import HalfCar, hertz_stiffness, suspension_matrices, uncoupled_frequencies_hz
@@ -209,9 +210,9 @@ def vehicle_receptance(car: HalfCar, omega: float) -> np.ndarray:
     """
     k, c = suspension_matrices(car)
     a = k - omega * omega * np.diag(car.masses) + 1j * omega * c
-    rhs = np.zeros((10, 4))
-    rhs[6:, :] = np.eye(4)
-    return solve(a, rhs, check_finite=False)[6:, :]
+    rhs = np.zeros((N_VEH_DOF, N_WHEELS))
+    rhs[Z_WHEEL:, :] = np.eye(N_WHEELS)
+    return solve(a, rhs, check_finite=False)[Z_WHEEL:, :]
 
 
 def contact_forces(rail_receptance: np.ndarray, vehicle_receptance_m_N: np.ndarray, k_h: float) -> np.ndarray:
@@ -306,7 +307,7 @@ def receptances(model, f_hz, x_car_m: float | None = None, *, fastener: int | No
                          f"{track.length_m:g} m track")
     td = track_dynamics or TrackDynamics(track, model.system)
     loads = track.rail_shape(np.concatenate([x_w, [track.fastener_x[fastener]]]))[:, :model.system.n_rail]
-    k_h = hertz_stiffness(car.static_wheel_load, car.veh[11])
+    k_h = hertz_stiffness(car.static_wheel_load, car.veh[VEH_G_HERTZ])
     g_s = np.zeros((f.size, 4), dtype=complex)
     g_p = np.zeros((f.size, 4, 4), dtype=complex)
     point = np.zeros(f.size, dtype=complex)

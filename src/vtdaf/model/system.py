@@ -18,6 +18,7 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.sparse.linalg import LinearOperator, eigsh
 
+from vtdaf.model.kernels import N_WHEELS, VEH_CPZ, VEH_G_HERTZ, VEH_KPZ, VEH_MW
 from vtdaf.model.track import TrackModel
 from vtdaf.model.vehicle import HalfCar, hertz_stiffness
 
@@ -200,12 +201,12 @@ def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None
     c = c[np.ix_(dofs, dofs)]
     nt = dofs.size
     labels = (["rail"] * nr + ["slab"] * system.n_slab_dof + ["base"] * system.n_base_dof)[:nt]
-    n_w = 0 if car is None else 4
+    n_w = 0 if car is None else N_WHEELS
     if car is not None:
-        kh = hertz_stiffness(load_factor * car.static_wheel_load, car.veh[11])
-        phi = track.rail_shape(x_wheels)[:, :nr] if track_mode != 2 else np.zeros((4, 0))
-        s_w = 1.0 / np.sqrt(car.veh[4])             # wheels: mass-normalised coordinates
-        labels += ["wheel"] * 4
+        kh = hertz_stiffness(load_factor * car.static_wheel_load, car.veh[VEH_G_HERTZ])
+        phi = track.rail_shape(x_wheels)[:, :nr] if track_mode != 2 else np.zeros((N_WHEELS, 0))
+        s_w = 1.0 / np.sqrt(car.veh[VEH_MW])        # wheels: mass-normalised coordinates
+        labels += ["wheel"] * N_WHEELS
     n_r = min(nr, nt)
 
     def stiffness(x):
@@ -217,14 +218,14 @@ def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None
             xw = x[nt:] * s_w
             rel = xw - phi @ x[:n_r]
             y[:n_r] -= kh * (phi.T @ rel)
-            y[nt:] = (kh * rel + car.veh[5] * xw) * s_w
+            y[nt:] = (kh * rel + car.veh[VEH_KPZ] * xw) * s_w
         return y
 
     def damping(x):
         y = np.zeros_like(x)
         y[:nt] = c @ x[:nt]
         if n_w:
-            y[nt:] = car.veh[6] * x[nt:] * s_w * s_w
+            y[nt:] = car.veh[VEH_CPZ] * x[nt:] * s_w * s_w
         return y
 
     n = nt + n_w

@@ -12,9 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vtdaf.model.kernels import (BOGIE_STRIDE, N_VEH, N_VEH_DOF, PHI_BOGIE1, PHI_BOGIE2, PHI_CAR, VEH_CPZ,
+                                  VEH_CSZ, VEH_G_HERTZ, VEH_GRAVITY, VEH_JC, VEH_JT, VEH_KPZ, VEH_KSZ, VEH_LC,
+                                  VEH_LT, VEH_MC, VEH_MT, VEH_MW, Z_BOGIE1, Z_BOGIE2, Z_CAR, Z_WHEEL)
 from vtdaf.model.params import GRAVITY_M_S2, ModelConfig
 
-# Order of the vehicle DOFs in the kernels.
+# Names of the vehicle DOFs in the kernels' order (indices Z_*, PHI_* of vtdaf.model.kernels).
 DOF_NAMES = ("car_bounce", "car_pitch", "bogie1_bounce", "bogie1_pitch", "bogie2_bounce", "bogie2_pitch",
              "wheel1", "wheel2", "wheel3", "wheel4")
 
@@ -49,14 +52,20 @@ def hertz_stiffness(p_n: float, g: float) -> float:
 class HalfCar:
     """Kernel-ready parameters of the half car."""
 
-    veh: np.ndarray          # [m_c, J_c, m_t, J_t, m_w, K_pz, C_pz, K_sz, C_sz, L_c, L_t, G, g]
+    veh: np.ndarray          # [m_c, J_c, m_t, J_t, m_w, K_pz, C_pz, K_sz, C_sz, L_c, L_t, G, g], indices VEH_*
     wheel_offsets: np.ndarray  # positions of wheels 1-4 ahead of the car centre [m]
     static_wheel_load: float   # [N]
 
     @property
     def masses(self) -> np.ndarray:
-        m_c, j_c, m_t, j_t, m_w = self.veh[:5]
-        return np.array([m_c, j_c, m_t, j_t, m_t, j_t, m_w, m_w, m_w, m_w])
+        """Mass [kg] or pitch inertia [kg m^2] of each vehicle DOF, in the kernels' order."""
+        veh = self.veh
+        m = np.empty(N_VEH_DOF)
+        m[Z_CAR], m[PHI_CAR] = veh[VEH_MC], veh[VEH_JC]
+        m[Z_BOGIE1] = m[Z_BOGIE2] = veh[VEH_MT]
+        m[PHI_BOGIE1] = m[PHI_BOGIE2] = veh[VEH_JT]
+        m[Z_WHEEL:] = veh[VEH_MW]
+        return m
 
     @property
     def front_bogie_offset_m(self) -> float:
@@ -72,13 +81,16 @@ class HalfCar:
 def half_car(cfg: ModelConfig) -> HalfCar:
     v = cfg.vehicle
     lc, lt = v.bogie_half_distance_m, v.wheelset_half_distance_m
-    veh = np.array([v.car_body_mass_kg / 2, v.car_body_pitch_inertia_kg_m2 / 2, v.bogie_mass_kg / 2,
-                    v.bogie_pitch_inertia_kg_m2 / 2, v.wheelset_mass_kg / 2,
-                    v.primary_stiffness_N_m, v.primary_damping_N_s_m,
-                    v.secondary_stiffness_N_m, v.secondary_damping_N_s_m, lc, lt,
-                    hertz_constant(cfg), GRAVITY_M_S2])
+    veh = np.empty(N_VEH)
+    veh[VEH_MC], veh[VEH_JC] = v.car_body_mass_kg / 2, v.car_body_pitch_inertia_kg_m2 / 2
+    veh[VEH_MT], veh[VEH_JT] = v.bogie_mass_kg / 2, v.bogie_pitch_inertia_kg_m2 / 2
+    veh[VEH_MW] = v.wheelset_mass_kg / 2
+    veh[VEH_KPZ], veh[VEH_CPZ] = v.primary_stiffness_N_m, v.primary_damping_N_s_m
+    veh[VEH_KSZ], veh[VEH_CSZ] = v.secondary_stiffness_N_m, v.secondary_damping_N_s_m
+    veh[VEH_LC], veh[VEH_LT] = lc, lt
+    veh[VEH_G_HERTZ], veh[VEH_GRAVITY] = hertz_constant(cfg), GRAVITY_M_S2
     offsets = np.array([lc + lt, lc - lt, -lc + lt, -lc - lt])
-    p0 = (veh[0] + 2 * veh[2] + 4 * veh[4]) * GRAVITY_M_S2 / 4.0
+    p0 = (veh[VEH_MC] + 2 * veh[VEH_MT] + 4 * veh[VEH_MW]) * GRAVITY_M_S2 / 4.0
     return HalfCar(veh, offsets, p0)
 
 
@@ -88,21 +100,24 @@ def suspension_matrices(car: HalfCar) -> tuple[np.ndarray, np.ndarray]:
     Assembled from the spring connectivity, independently of the kernel's force loop, so that tests can
     compare the kernel's free vibration with this eigen-problem.
     """
-    kpz, cpz, ksz, csz, lc, lt = car.veh[5], car.veh[6], car.veh[7], car.veh[8], car.veh[9], car.veh[10]
-    k = np.zeros((10, 10))
-    c = np.zeros((10, 10))
+    veh = car.veh
+    kpz, cpz, ksz, csz = veh[VEH_KPZ], veh[VEH_CPZ], veh[VEH_KSZ], veh[VEH_CSZ]
+    lc, lt = veh[VEH_LC], veh[VEH_LT]
+    k = np.zeros((N_VEH_DOF, N_VEH_DOF))
+    c = np.zeros((N_VEH_DOF, N_VEH_DOF))
 
     def spring(a: np.ndarray, kk: float, cc: float):
         k[:] += kk * np.outer(a, a)
         c[:] += cc * np.outer(a, a)
 
     for b, db in enumerate((lc, -lc)):
-        a = np.zeros(10)
-        a[0], a[1], a[2 + 2 * b] = 1.0, db, -1.0  # elongation of a secondary spring
+        iz, ip = Z_BOGIE1 + BOGIE_STRIDE * b, PHI_BOGIE1 + BOGIE_STRIDE * b
+        a = np.zeros(N_VEH_DOF)
+        a[Z_CAR], a[PHI_CAR], a[iz] = 1.0, db, -1.0  # elongation of a secondary spring
         spring(a, ksz, csz)
         for w, dw in enumerate((lt, -lt)):
-            a = np.zeros(10)
-            a[2 + 2 * b], a[3 + 2 * b], a[6 + 2 * b + w] = 1.0, dw, -1.0
+            a = np.zeros(N_VEH_DOF)
+            a[iz], a[ip], a[Z_WHEEL + 2 * b + w] = 1.0, dw, -1.0  # elongation of a primary spring
             spring(a, kpz, cpz)
     return k, c
 
@@ -114,18 +129,20 @@ def static_state(car: HalfCar, rail_under_wheels: np.ndarray, eta_under_wheels: 
     The half car is statically determinate (each bogie on two springs, the body on two bogies), so every
     wheel carries the same static load whatever the rail does.
     """
-    m_c, _, m_t, _, m_w, kpz, _, ksz, _, lc, lt, g_h, g = car.veh
+    veh = car.veh
+    m_c, m_w, kpz, ksz = veh[VEH_MC], veh[VEH_MW], veh[VEH_KPZ], veh[VEH_KSZ]
+    lc, lt, g_h, g = veh[VEH_LC], veh[VEH_LT], veh[VEH_G_HERTZ], veh[VEH_GRAVITY]
     p0 = car.static_wheel_load
-    z = np.zeros(10)
-    z[6:] = rail_under_wheels + eta_under_wheels + g_h * p0 ** (2.0 / 3.0)
+    z = np.zeros(N_VEH_DOF)
+    z[Z_WHEEL:] = rail_under_wheels + eta_under_wheels + g_h * p0 ** (2.0 / 3.0)
     fp0 = p0 - m_w * g
     fs0 = m_c * g / 2.0
     for b in range(2):
-        lead, trail = z[6 + 2 * b], z[7 + 2 * b]
-        z[2 + 2 * b] = 0.5 * (lead + trail) + fp0 / kpz
-        z[3 + 2 * b] = (lead - trail) / (2 * lt)
-    z[0] = 0.5 * (z[2] + z[4]) + fs0 / ksz
-    z[1] = (z[2] - z[4]) / (2 * lc)
+        lead, trail = z[Z_WHEEL + 2 * b], z[Z_WHEEL + 2 * b + 1]
+        z[Z_BOGIE1 + BOGIE_STRIDE * b] = 0.5 * (lead + trail) + fp0 / kpz
+        z[PHI_BOGIE1 + BOGIE_STRIDE * b] = (lead - trail) / (2 * lt)
+    z[Z_CAR] = 0.5 * (z[Z_BOGIE1] + z[Z_BOGIE2]) + fs0 / ksz
+    z[PHI_CAR] = (z[Z_BOGIE1] - z[Z_BOGIE2]) / (2 * lc)
     return z
 
 
