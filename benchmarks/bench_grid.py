@@ -1,0 +1,141 @@
+"""The paper's grid from a fresh copy of the repository, and where its time goes (issue: one scenario, one job).
+
+Copies the committed tree (``git archive HEAD``) into a temporary directory, runs ``snakemake -j2`` there with
+an empty numba cache (``NUMBA_CACHE_DIR``), then ``snakemake --report``, and prints:
+
+* the wall time of the grid and of the report;
+* per rule: jobs, summed job wall time, median job wall time, and the CPU time and peak RSS where the rule
+  keeps a Snakemake benchmark file;
+* the start-up of a job: the import time of a script's modules, measured in a fresh interpreter;
+* idle: core-seconds the two cores spent waiting (2 × grid wall − summed job wall).
+
+Run:  python benchmarks/bench_grid.py [--cores 2] [--keep DIR] [--config-override KEY=VALUE ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime as dt
+import os
+import platform
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
+
+
+def _parse_log(text: str) -> dict[int, dict]:
+    """Job id -> {rule, start, end} [datetime] from a Snakemake log (start: the stamp before 'rule X:')."""
+    jobs: dict[int, dict] = {}
+    stamp = None
+    pending = None
+    for line in text.splitlines():
+        m = STAMP.match(line.strip())
+        if m:
+            stamp = dt.datetime.strptime(m.group(1), "%a %b %d %H:%M:%S %Y")
+            continue
+        m = re.match(r"^(?:local)?rule (\w+):$", line.strip())
+        if m:
+            pending = {"rule": m.group(1), "start": stamp}
+            continue
+        m = re.match(r"^jobid: (\d+)$", line.strip())
+        if m and pending is not None:
+            jobs[int(m.group(1))] = pending
+            pending = None
+            continue
+        m = re.match(r"^Finished jobid: (\d+) \(Rule: (\w+)\)$", line.strip())
+        if m and int(m.group(1)) in jobs:
+            jobs[int(m.group(1))]["end"] = stamp
+    return {k: j for k, j in jobs.items() if "end" in j and j["rule"] != "all"}
+
+
+def _benchmark_files(workdir: Path) -> dict[str, list[dict]]:
+    out = defaultdict(list)
+    for tsv in (workdir / "benchmarks" / "out").rglob("*.tsv"):
+        with open(tsv) as fh:
+            for row in csv.DictReader(fh, delimiter="\t"):
+                out[tsv.parent.name].append(row)
+    return out
+
+
+def _import_seconds(env: dict, repeat: int = 3) -> float:
+    """Median wall time of a dynamics script's imports in a fresh interpreter [s]."""
+    code = ("import time; t = time.perf_counter(); from vtdaf import workflow_support, io; "
+            "import vtdaf.model.simulate, vtdaf.model.scenario; print(time.perf_counter() - t)")
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True)
+        runs.append(time.perf_counter() - t0)
+    return statistics.median(runs)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cores", type=int, default=2)
+    ap.add_argument("--keep", help="run in this (new) directory and keep it")
+    ap.add_argument("--config-override", action="append", default=[], metavar="KEY=VALUE",
+                    help="passed to snakemake --config, e.g. realisations=10")
+    args = ap.parse_args()
+    work = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="vtdaf-grid-"))
+    work.mkdir(parents=True, exist_ok=True)
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", "HEAD"], capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(work)], input=archive, check=True)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(work / ".numba-cache"), PYTHONPATH=str(work / "src"))
+    cmd = [SNAKEMAKE, f"-j{args.cores}"]
+    if args.config_override:
+        cmd += ["--config", *args.config_override]
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
+    grid_s = time.perf_counter() - t0
+    if r.returncode != 0:
+        print(r.stderr[-3000:], file=sys.stderr)
+        return 1
+    t0 = time.perf_counter()
+    rep = subprocess.run([SNAKEMAKE, "--report", "results/report.html"], cwd=work, env=env, capture_output=True,
+                         text=True)
+    report_s = time.perf_counter() - t0
+    jobs = _parse_log(r.stderr + r.stdout)
+    by_rule = defaultdict(list)
+    for j in jobs.values():
+        by_rule[j["rule"]].append((j["end"] - j["start"]).total_seconds())
+    bench = _benchmark_files(work)
+    imports = _import_seconds(env)
+
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
+          f"{dt.date.today().isoformat()}; tree {work}")
+    print(f"grid: snakemake -j{args.cores} {' '.join(args.config_override)} from an empty results/ and numba "
+          f"cache: {grid_s:.0f} s wall; snakemake --report: {report_s:.0f} s"
+          f"{'' if rep.returncode == 0 else ' (failed)'}")
+    print(f"{'rule':<24}{'jobs':>5}{'sum wall s':>12}{'median s':>10}{'sum CPU s':>11}{'max RSS MB':>12}")
+    total = 0.0
+    for rule, walls in sorted(by_rule.items(), key=lambda kv: -sum(kv[1])):
+        total += sum(walls)
+        rows = bench.get(rule, [])
+        cpu = f"{sum(float(x['cpu_time']) for x in rows):.0f}" if rows else "-"
+        rss = f"{max(float(x['max_rss']) for x in rows):.0f}" if rows else "-"
+        print(f"{rule:<24}{len(walls):>5}{sum(walls):>12.0f}{statistics.median(walls):>10.1f}{cpu:>11}{rss:>12}")
+    n_jobs = sum(len(w) for w in by_rule.values())
+    print(f"{'all jobs':<24}{n_jobs:>5}{total:>12.0f}")
+    print(f"start-up: a script's imports take {imports:.1f} s in a fresh interpreter; x {n_jobs} jobs = "
+          f"{imports * n_jobs:.0f} job-seconds ({100 * imports * n_jobs / max(total, 1e-9):.0f} % of the job time)")
+    idle = args.cores * grid_s - total
+    print(f"idle: {idle:.0f} core-seconds of {args.cores * grid_s:.0f} ({100 * idle / (args.cores * grid_s):.0f} %; "
+          f"job times are whole seconds from the log)")
+    if not args.keep:
+        shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
