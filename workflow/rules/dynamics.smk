@@ -43,6 +43,7 @@ if config["output"]["histories"] == "needed":
     ruleorder: dynamics_monitored > dynamics
 
 
+# Every DAF job waits for σ0: scheduled first (a few seconds), so that DAF and fit jobs overlap the runs.
 rule reference:
     input:
         sources=MODEL_SOURCES,
@@ -50,6 +51,7 @@ rule reference:
         table="results/reference/quasi_static.parquet",
     params:
         config_hash=CONFIG_HASH,
+    priority: 50
     log:
         "logs/reference/quasi_static.log",
     benchmark:
