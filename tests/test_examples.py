@@ -115,3 +115,23 @@ def test_example(path, tmp_path):
     assert out.strip()
     if path.name in CHECKS:
         CHECKS[path.name](out, tmp_path)
+
+
+def test_the_readmes_python_example_runs_and_prints_the_scenarios_fit(tmp_path):
+    """README, "From Python": the block runs from the repository's root as written, and prints the Gumbel
+    μ and β of the 400 km/h, λ = 0.632, seed 0 scenario (the same numbers as one_scenario.py checks)."""
+    text = (REPO / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert blocks, "the README has no Python example"
+    code = blocks[0]
+    assert "run_scenario" in code
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    mu, beta = (float(x) for x in r.stdout.split()[:2])
+    from vtdaf.model.params import load_config
+    from vtdaf.model.simulate import build_model
+    from vtdaf.stats.scenario_fit import run_scenario
+
+    res = run_scenario(build_model(load_config(CONFIG)), v_kmh=400, lam=0.632, seed=0)
+    assert mu == pytest.approx(res.fit.mu, rel=1e-12) and beta == pytest.approx(res.fit.beta, rel=1e-12)
+    assert 1.05 < mu < 1.4 and 0.03 < beta < 0.3
