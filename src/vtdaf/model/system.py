@@ -18,7 +18,8 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.sparse.linalg import LinearOperator, eigsh
 
-from vtdaf.model.kernels import N_WHEELS, VEH_CPZ, VEH_G_HERTZ, VEH_KPZ, VEH_MW
+from vtdaf.model.kernels import (N_WHEELS, TRACK_FULL, TRACK_RIGID_RAIL, TRACK_RIGID_SUBSTRUCTURE, VEH_CPZ,
+                                 VEH_G_HERTZ, VEH_KPZ, VEH_MW)
 from vtdaf.model.track import TrackModel
 from vtdaf.model.vehicle import HalfCar, hertz_stiffness
 
@@ -182,7 +183,7 @@ def _zhai_radius_projected(w2: np.ndarray, c: np.ndarray, dt: float) -> float:
 
 
 def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None,
-                     x_wheels: np.ndarray | None, load_factor: float = 2.0, track_mode: int = 0,
+                     x_wheels: np.ndarray | None, load_factor: float = 2.0, track_mode: int = TRACK_FULL,
                      n_modes: int = 24, safety: float = 0.95) -> StabilityLimit:
     """Stable time step of the coupled system from its highest natural frequencies.
 
@@ -196,7 +197,8 @@ def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None
     substructure, 2 a rigid rail (the wheels on their contacts only).
     """
     k, c, nr = system.k, system.c, system.n_rail
-    dofs = {0: np.arange(system.n_dof), 1: np.arange(nr), 2: np.arange(0)}[track_mode]
+    dofs = {TRACK_FULL: np.arange(system.n_dof), TRACK_RIGID_SUBSTRUCTURE: np.arange(nr),
+            TRACK_RIGID_RAIL: np.arange(0)}[track_mode]
     k = k[np.ix_(dofs, dofs)]
     c = c[np.ix_(dofs, dofs)]
     nt = dofs.size
@@ -204,7 +206,7 @@ def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None
     n_w = 0 if car is None else N_WHEELS
     if car is not None:
         kh = hertz_stiffness(load_factor * car.static_wheel_load, car.veh[VEH_G_HERTZ])
-        phi = track.rail_shape(x_wheels)[:, :nr] if track_mode != 2 else np.zeros((N_WHEELS, 0))
+        phi = track.rail_shape(x_wheels)[:, :nr] if track_mode != TRACK_RIGID_RAIL else np.zeros((N_WHEELS, 0))
         s_w = 1.0 / np.sqrt(car.veh[VEH_MW])        # wheels: mass-normalised coordinates
         labels += ["wheel"] * N_WHEELS
     n_r = min(nr, nt)

@@ -18,7 +18,7 @@ from vtdaf import paper
 from vtdaf.model.naming import monitored_fasteners
 from vtdaf.stats import extremes
 from vtdaf.stats import predictor as pr
-from vtdaf.stats.study import _PAPER_SEGMENTS, _as_grid, _check_columns
+from vtdaf.stats.study import PAPER_SEGMENTS, as_grid, check_columns
 
 __all__ = [
     "RESIDUAL_UNITS",
@@ -70,7 +70,7 @@ def residual_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, *, v_rang
         and location, the extreme relative residuals over the set, the point count and the
         speeds/λ of the set (as ``;``-joined strings).
     """
-    grid = _as_grid(fits)
+    grid = as_grid(fits)
     sel = ((grid["v_kmh"] > v_range[0]) & (grid["v_kmh"] <= v_range[1])
            & (grid["lam"] >= lam_range[0]) & (grid["lam"] <= lam_range[1]))
     g = grid.loc[sel]
@@ -128,7 +128,7 @@ def prediction_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, dafs=No
         One row per (v, λ, p); ``difference`` = prediction − simulation, ``rel_difference`` =
         difference / simulation.
     """
-    grid = _as_grid(fits)
+    grid = as_grid(fits)
     if dafs is not None and not isinstance(dafs, pd.DataFrame):
         dafs = pd.concat(list(dafs), ignore_index=True)
     rows = []
@@ -261,7 +261,7 @@ def paper_comparison(regression_df: pd.DataFrame, residuals: pd.DataFrame, predi
                            ("Eq. 18", "scale-speed index I_beta_v", ((0, "slope"), (1, "slope"), (1, "intercept"),
                                                                      (2, "slope"), (2, "intercept")))):
         for seg, kind in segs:
-            label = _PAPER_SEGMENTS[eq][seg]
+            label = PAPER_SEGMENTS[eq][seg]
             add(f"{name} {kind}", f"{eq} {kind} {label}", "h/km" if kind == "slope" else "-",
                 _reg_value(regression_df, eq, variant="paper_breakpoints", segment=seg, kind=kind))
     for k in ("a", "b", "c", "R2"):
@@ -313,7 +313,7 @@ def paper_comparison(regression_df: pd.DataFrame, residuals: pd.DataFrame, predi
 
     if extra_rows is not None:
         extra = pd.DataFrame(extra_rows) if not isinstance(extra_rows, pd.DataFrame) else extra_rows.copy()
-        _check_columns(extra, ["quantity", "where", "paper", "ours"], "extra_rows")
+        check_columns(extra, ["quantity", "where", "paper", "ours"], "extra_rows")
         if "unit" not in extra:
             extra["unit"] = "-"
         df = pd.concat([df, extra[["quantity", "where", "unit", "paper", "ours"]]], ignore_index=True)

@@ -48,6 +48,9 @@ __all__ = [
     "parameter_grid",
     "normalisation",
     "boundary_coefficients",
+    "as_grid",
+    "check_columns",
+    "PAPER_SEGMENTS",
 ]
 
 KEYS = ["v_kmh", "lam", "seed"]
@@ -72,7 +75,8 @@ _LAM_MID, _LAM_HIGH, _V_CHAR = paper.LAM_MID, paper.LAM_HIGH, paper.V_CHAR_KMH
 # =========================================================================== per scenario
 
 
-def _check_columns(df: pd.DataFrame, cols, name: str) -> None:
+def check_columns(df: pd.DataFrame, cols, name: str) -> None:
+    """Raise ValueError naming ``name`` and the columns of ``cols`` that ``df`` lacks."""
     missing = [c for c in cols if c not in df.columns]
     if missing:
         raise ValueError(f"{name} lacks column(s) {missing}; it has {list(df.columns)}")
@@ -101,7 +105,7 @@ def fit_scenario(daf: pd.DataFrame) -> tuple[pd.DataFrame, dict]:
     ValueError
         If columns are missing or the table holds more than one scenario.
     """
-    _check_columns(daf, KEYS + ["daf"], "daf table")
+    check_columns(daf, KEYS + ["daf"], "daf table")
     keys = daf[KEYS].drop_duplicates()
     if len(keys) != 1:
         raise ValueError(f"daf table must hold one scenario, found {len(keys)}: {keys.to_dict('records')[:5]}")
@@ -137,7 +141,7 @@ def combine_fits(fits: list[pd.DataFrame]) -> tuple[pd.DataFrame, dict]:
     if len(fits) == 0:
         raise ValueError("combine_fits needs at least one fit table")
     df = pd.concat(list(fits), ignore_index=True)
-    _check_columns(df, FIT_UNITS, "fit table")
+    check_columns(df, FIT_UNITS, "fit table")
     dup = df.duplicated(KEYS)
     if dup.any():
         raise ValueError(f"scenario(s) fitted twice: {df.loc[dup, KEYS].to_dict('records')[:5]}")
@@ -155,7 +159,7 @@ def parameter_grid(fits: pd.DataFrame) -> pd.DataFrame:
         ``gumbel_lsq_r2_min`` [-], sorted by (v, λ); units :data:`GRID_UNITS`. The implicit
         v = 0 point (μ = 1, β = 0) is not added.
     """
-    _check_columns(fits, ["v_kmh", "lam", "gumbel_lsq_mu", "gumbel_lsq_beta"], "fits")
+    check_columns(fits, ["v_kmh", "lam", "gumbel_lsq_mu", "gumbel_lsq_beta"], "fits")
     r2 = fits["gumbel_lsq_r2"] if "gumbel_lsq_r2" in fits else pd.Series(np.nan, index=fits.index)
     g = (fits.assign(_r2=r2).groupby(["v_kmh", "lam"], sort=True)
          .agg(mu=("gumbel_lsq_mu", "mean"), beta=("gumbel_lsq_beta", "mean"),
@@ -165,7 +169,8 @@ def parameter_grid(fits: pd.DataFrame) -> pd.DataFrame:
     return g
 
 
-def _as_grid(fits_or_grid: pd.DataFrame) -> pd.DataFrame:
+def as_grid(fits_or_grid: pd.DataFrame) -> pd.DataFrame:
+    """A parameter grid (columns v_kmh, lam, mu, beta) as it is, or that of a fit table (:func:`parameter_grid`)."""
     if {"mu", "beta"} <= set(fits_or_grid.columns):
         return fits_or_grid
     return parameter_grid(fits_or_grid)
@@ -212,13 +217,13 @@ REGRESSION_UNITS = {"equation": "-", "variant": "-", "coefficient": "-", "segmen
                     "unit": "-", "paper_value": "varies", "r2": "-", "sse": "-", "n": "-"}
 
 #: The paper's segment labels of Eqs. 17-18, e.g. "(100,300]", which name the rows of the comparison.
-_PAPER_SEGMENTS = {"Eq. 17": paper.segment_labels(paper.EQ17["breakpoints"]),
+PAPER_SEGMENTS = {"Eq. 17": paper.segment_labels(paper.EQ17["breakpoints"]),
                    "Eq. 18": paper.segment_labels(paper.EQ18["breakpoints"])}
 
 
 def _piecewise_rows(eq, variant, fit: fitting.PiecewiseLinearFit, v_max, fitted_first) -> list[dict]:
     labels = paper.segment_labels(fit.breakpoints, v_max)
-    paper_labels = _PAPER_SEGMENTS[eq]
+    paper_labels = PAPER_SEGMENTS[eq]
     rows = []
     base = {"equation": eq, "variant": variant, "r2": fit.r2, "sse": fit.sse, "n": fit.n}
     for j, (s, i) in enumerate(zip(fit.slopes, fit.intercepts)):
@@ -295,7 +300,7 @@ def normalisation(fits: pd.DataFrame, *, v_min_lambda_fit: float = 100.0, min_de
     """
     if speed_breakpoints not in ("fitted", "paper"):
         raise ValueError(f"speed_breakpoints must be 'fitted' or 'paper', got {speed_breakpoints!r}")
-    grid = _as_grid(fits)
+    grid = as_grid(fits)
     mu_t, beta_t = _pivot(grid, "mu"), _pivot(grid, "beta")
     v = mu_t.columns.to_numpy(dtype=float)
     lam = mu_t.index.to_numpy(dtype=float)
