@@ -221,6 +221,40 @@ def _interp(profile, x0, dx, x):
 
 
 @njit(cache=True, fastmath=FASTMATH)
+def _car_accelerations(zv, vv, veh, p, av):
+    """Accelerations of the ten vehicle DOFs (indices Z_*, PHI_*) into ``av`` [m/s^2, rad/s^2] for
+    displacements ``zv``, velocities ``vv`` and wheel/rail forces ``p`` (4,) [N]: gravity, one primary
+    spring-damper per wheel, one secondary per bogie ([Zhai2020] sec. 2.2, the half car of paper Sec. 2.1)."""
+    mc, jc, mt, jt, mw = veh[VEH_MC], veh[VEH_JC], veh[VEH_MT], veh[VEH_JT], veh[VEH_MW]
+    kpz, cpz, ksz, csz = veh[VEH_KPZ], veh[VEH_CPZ], veh[VEH_KSZ], veh[VEH_CSZ]
+    lc, lt, g = veh[VEH_LC], veh[VEH_LT], veh[VEH_GRAVITY]
+    fc = mc * g
+    mcb = 0.0
+    for b in range(2):
+        db = lc if b == 0 else -lc
+        iz = Z_BOGIE1 + BOGIE_STRIDE * b
+        ip = PHI_BOGIE1 + BOGIE_STRIDE * b
+        zt = zv[iz]
+        bt = zv[ip]
+        fs = ksz * (zv[Z_CAR] + db * zv[PHI_CAR] - zt) + csz * (vv[Z_CAR] + db * vv[PHI_CAR] - vv[iz])
+        fc -= fs
+        mcb -= db * fs
+        ft = mt * g + fs
+        mtb = 0.0
+        for k in range(2):
+            dw = lt if k == 0 else -lt
+            iw = Z_WHEEL + 2 * b + k
+            fp = kpz * (zt + dw * bt - zv[iw]) + cpz * (vv[iz] + dw * vv[ip] - vv[iw])
+            ft -= fp
+            mtb -= dw * fp
+            av[iw] = (mw * g + fp - p[2 * b + k]) / mw
+        av[iz] = ft / mt
+        av[ip] = mtb / jt
+    av[Z_CAR] = fc / mc
+    av[PHI_CAR] = mcb / jc
+
+
+@njit(cache=True, fastmath=FASTMATH)
 def _accelerations(t, st, run, trk, w):
     """Accelerations of every DOF at time t [s] for the state ``st`` (:class:`State`), into ``w.ar``,
     ``w.as_``, ``w.ab``, ``w.av``; fastener forces, wheel loads and rail-under-wheel displacements are left
@@ -278,33 +312,7 @@ def _accelerations(t, st, run, trk, w):
 
     # --- vehicle (half car) ---
     if load_mode == LOAD_VEHICLE:
-        mc, jc, mt, jt, mw = veh[VEH_MC], veh[VEH_JC], veh[VEH_MT], veh[VEH_JT], veh[VEH_MW]
-        kpz, cpz, ksz, csz = veh[VEH_KPZ], veh[VEH_CPZ], veh[VEH_KSZ], veh[VEH_CSZ]
-        lc, lt, g = veh[VEH_LC], veh[VEH_LT], veh[VEH_GRAVITY]
-        fc = mc * g
-        mcb = 0.0
-        for b in range(2):
-            db = lc if b == 0 else -lc
-            iz = Z_BOGIE1 + BOGIE_STRIDE * b
-            ip = PHI_BOGIE1 + BOGIE_STRIDE * b
-            zt = zv[iz]
-            bt = zv[ip]
-            fs = ksz * (zv[Z_CAR] + db * zv[PHI_CAR] - zt) + csz * (vv[Z_CAR] + db * vv[PHI_CAR] - vv[iz])
-            fc -= fs
-            mcb -= db * fs
-            ft = mt * g + fs
-            mtb = 0.0
-            for k in range(2):
-                dw = lt if k == 0 else -lt
-                iw = Z_WHEEL + 2 * b + k
-                fp = kpz * (zt + dw * bt - zv[iw]) + cpz * (vv[iz] + dw * vv[ip] - vv[iw])
-                ft -= fp
-                mtb -= dw * fp
-                av[iw] = (mw * g + fp - p_out[2 * b + k]) / mw
-            av[iz] = ft / mt
-            av[ip] = mtb / jt
-        av[Z_CAR] = fc / mc
-        av[PHI_CAR] = mcb / jc
+        _car_accelerations(zv, vv, veh, p_out, av)
 
     if track_mode == TRACK_RIGID_RAIL:
         return
@@ -655,3 +663,4 @@ def accelerations_once(t, st, run, trk):
     w = work_arrays(st, run, trk)
     _accelerations(t, st, run, trk, w)
     return w
+
