@@ -97,6 +97,10 @@ solver:
   max_history_samples: 20000   # Upper bound on stored history samples (stride chosen from it)
   active_window_m: 40.0   # Half length of the moving stretch of slabs and bases that is integrated (0: all of them)
   ramp_length_m: 0.0   # Length over which the irregularity is faded in from the start (0: the car starts in static equilibrium on the irregular rail)
+  low_speed_method: explicit   # Method of the runs at or below solver.low_speed_max_kmh: the explicit coupled kernel, or the car on a quasi-static track (vtdaf.model.low_speed; exact on a smooth rail, not on an irregular one at 5 km/h) (one of: explicit, quasi_static_track)
+  low_speed_max_kmh: 5.0   # Runs at or below this speed use solver.low_speed_method and solver.low_speed_explicit_dt_s (the paper's 5 km/h runs)
+  low_speed_dt_s: 0.001   # Time step of the car on the quasi-static track (solver.low_speed_method = quasi_static_track), chosen for accuracy
+  low_speed_explicit_dt_s: 0.0   # Time step of the explicit runs at or below solver.low_speed_max_kmh; 0: solver.dt_s (the reference)
 
 daf:
   reference: quasi_static   # How sigma_0 of Eq. 11 is obtained (one of: quasi_static, run_5kmh)

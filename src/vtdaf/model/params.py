@@ -216,6 +216,29 @@ SPEC: dict[str, dict[str, Param]] = {
                                    "integrated (0: all of them)"),
         "ramp_length_m": _nonneg(0.0, "m", "Length over which the irregularity is faded in from the start "
                                  "(0: the car starts in static equilibrium on the irregular rail)"),
+        # Numerical methods, not readings of the paper (issue 12): the 5 km/h runs take 1.58 million steps each,
+        # three quarters of the paper grid's steps.  benchmarks/bench_low_speed.py verifies both options below
+        # against the explicit runs at solver.dt_s over the paper grid (results in docs/benchmarks.md).
+        # quasi_static_track (vtdaf.model.low_speed) integrates the car alone on a track that answers
+        # quasi-statically (damping and inertia to second order in the speed): 20 times faster and exact on
+        # the smooth rail (|dDAF| 4e-7), but on an irregular one it leaves out the track's own 40-80 Hz
+        # vibration, which the profile's 0.025 m linear interpolation excites at 5 km/h (55.6 Hz): |dDAF| up
+        # to 5e-3 at lambda = 0.99.  So 'explicit' stays the default.
+        "low_speed_method": Param("explicit", "-", "Method of the runs at or below solver.low_speed_max_kmh: the "
+                                  "explicit coupled kernel, or the car on a quasi-static track (vtdaf.model."
+                                  "low_speed; exact on a smooth rail, not on an irregular one at 5 km/h)",
+                                  choices=("explicit", "quasi_static_track"), kind=str),
+        "low_speed_max_kmh": _pos(5.0, "km/h", "Runs at or below this speed use solver.low_speed_method and "
+                                  "solver.low_speed_explicit_dt_s (the paper's 5 km/h runs)"),
+        # Zhai's method on the car alone is stable to 6.1e-3 s (the wheelsets on contact and track, 47 Hz); the
+        # step is set by accuracy instead: on the smooth rail the DAF changes by < 1e-7 below it.
+        "low_speed_dt_s": _pos(1.0e-3, "s", "Time step of the car on the quasi-static track "
+                               "(solver.low_speed_method = quasi_static_track), chosen for accuracy"),
+        # The explicit kernel's stable step (1.80e-4 s on the paper's track) is set by the rail's highest modes
+        # and the wheel on its Hertz spring, not by the speed; solver.dt_s = 1e-4 s is for the high speeds'
+        # short-wave excitation.  At 5 km/h 1.7e-4 s changes the DAF by <= 4e-6 (the paper grid).
+        "low_speed_explicit_dt_s": _nonneg(0.0, "s", "Time step of the explicit runs at or below "
+                                           "solver.low_speed_max_kmh; 0: solver.dt_s (the reference)"),
     },
     "daf": {
         # Eq. 11: sigma_0 is the quasi-static stress (the v -> 0 limit, solved exactly) or a 5 km/h run.

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vtdaf.model import kernels as dyn
+from vtdaf.model import low_speed
 from vtdaf.model.params import ModelConfig
 from vtdaf.model.system import TrackSystem, assemble, rail_load_vector, stable_time_step, static_solve, stress_influence_lines
 from vtdaf.model.track import TrackModel, build_track
@@ -33,6 +34,7 @@ class Model:
     car: HalfCar
     tp: np.ndarray = field(repr=False)
     _stability: dict = field(default_factory=dict, repr=False)
+    _low_speed: dict = field(default_factory=dict, repr=False)
 
     @property
     def window_m(self) -> float:
@@ -51,6 +53,22 @@ class Model:
             self._stability[key] = stable_time_step(self.track, self.system, self.car if with_car else None,
                                                     x_w, track_mode=track_mode)
         return self._stability[key]
+
+    def run_method(self, v_kmh: float, track_mode: int = dyn.TRACK_FULL, load_mode: int = dyn.LOAD_VEHICLE) -> str:
+        """The method :func:`run_dynamic` uses at ``v_kmh`` [km/h] by the config: ``solver.low_speed_method``
+        at or below ``solver.low_speed_max_kmh`` for the whole track under the car (the only case the
+        quasi-static track is made for), the explicit kernel otherwise."""
+        s = self.cfg.solver
+        if v_kmh <= s.low_speed_max_kmh and track_mode == dyn.TRACK_FULL and load_mode == dyn.LOAD_VEHICLE:
+            return s.low_speed_method
+        return "explicit"
+
+    def slow_expansion(self) -> low_speed.SlowExpansion:
+        """The quasi-static track's speed-independent coefficients (:func:`vtdaf.model.low_speed.slow_expansion`),
+        built on first use."""
+        if "expansion" not in self._low_speed:
+            self._low_speed["expansion"] = low_speed.slow_expansion(self.track, self.system)
+        return self._low_speed["expansion"]
 
     def daf_fasteners(self) -> np.ndarray:
         """Indices of the fasteners that give DAF samples.
@@ -208,28 +226,50 @@ def initial_state(model: Model, profile_x0: float, profile_dx: float, profile: n
     return dyn.State(qr, vr, qs, vs, qb, vb, zv, vv)
 
 
+METHODS = ("explicit", "quasi_static_track")
+
+
 def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: float, *,
                 profile_x0: float = 0.0, dt_s: float | None = None, run_length_m: float | None = None,
                 track_mode: int = dyn.TRACK_FULL, load_mode: int = dyn.LOAD_VEHICLE,
                 p_const: np.ndarray | None = None, monitored: list[int] | None = None,
-                initial=None, label: str = "") -> DynamicRun:
+                initial=None, label: str = "", method: str | None = None) -> DynamicRun:
     """Run the car over the track at ``v_kmh`` [km/h] with vertical irregularity ``profile`` [m].
 
     ``profile`` is sampled every ``profile_dx`` [m] from ``profile_x0`` along the track.  The time step is
     checked against the model's stability limit before any step is taken.
+
+    ``method`` is ``explicit`` (the coupled kernel, :func:`vtdaf.model.kernels.run_kernel`, the reference) or
+    ``quasi_static_track`` (the car dynamic on a quasi-static track, :mod:`vtdaf.model.low_speed`; the whole
+    track under the car only, from its static state); None takes it from the config
+    (:meth:`Model.run_method`: ``solver.low_speed_method`` at or below ``solver.low_speed_max_kmh``).
+    ``dt_s`` defaults to ``solver.dt_s`` for the first (``solver.low_speed_explicit_dt_s`` at or below
+    ``solver.low_speed_max_kmh`` when it is not 0) and ``solver.low_speed_dt_s`` for the second.
     """
     cfg = model.cfg
     label = label or f"v={v_kmh:g} km/h"
     if not np.isfinite(v_kmh) or v_kmh <= 0:
         raise SimulationError(f"{label}: speed must be > 0 km/h, got {v_kmh!r}")
-    dt = cfg.solver.dt_s if dt_s is None else dt_s
     bad = np.flatnonzero(~np.isfinite(profile))
     if bad.size:
         raise SimulationError(f"{label}: the irregularity profile is not finite at x = {profile_x0 + bad[0] * profile_dx:g} m")
+    if method is None:
+        method = model.run_method(v_kmh, track_mode, load_mode) if initial is None else "explicit"
+    if method not in METHODS:
+        raise SimulationError(f"{label}: method must be one of {', '.join(METHODS)}, got {method!r}")
+    if method == "quasi_static_track":
+        if track_mode != dyn.TRACK_FULL or load_mode != dyn.LOAD_VEHICLE or initial is not None:
+            raise SimulationError(f"{label}: the quasi-static track carries the car on the whole track from its "
+                                  f"static state only (track_mode TRACK_FULL, load_mode LOAD_VEHICLE, no initial)")
+        return run_quasi_static_track(model, v_kmh, profile, profile_dx, profile_x0=profile_x0, dt_s=dt_s,
+                                      run_length_m=run_length_m, monitored=monitored, label=label)
+    dt, key = cfg.solver.dt_s if dt_s is None else dt_s, "solver.dt_s"
+    if dt_s is None and v_kmh <= cfg.solver.low_speed_max_kmh and cfg.solver.low_speed_explicit_dt_s > 0:
+        dt, key = cfg.solver.low_speed_explicit_dt_s, "solver.low_speed_explicit_dt_s"
     lim = model.stability(track_mode, load_mode == dyn.LOAD_VEHICLE)
     if dt > lim.dt_max_s:
         raise SimulationError(
-            f"{label}: solver.dt_s = {dt:g} s is unstable; the limit is {lim.dt_max_s:.4g} s (highest natural "
+            f"{label}: {key} = {dt:g} s is unstable; the limit is {lim.dt_max_s:.4g} s (highest natural "
             f"frequency {lim.omega_max_rad_s / 2 / np.pi:.0f} Hz in the {lim.governing}, damping ratio "
             f"{lim.xi_at_max:.3f}, Zhai's method psi = phi = 0.5)")
     speed = v_kmh * KMH
@@ -243,13 +283,7 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
     state = dyn.State(*(np.array(a, dtype=float, copy=True) for a in state))
 
     n_f = model.track.n_dst
-    if monitored is None:
-        monitored = list(cfg.solver.monitored_fasteners)
-    daf_idx = model.daf_fasteners()
-    mid = int(daf_idx[daf_idx.size // 2]) if daf_idx.size else n_f // 2
-    mon = np.array([mid if i < 0 else i for i in monitored], dtype=np.int64)
-    if np.any(mon >= n_f):
-        raise SimulationError(f"{label}: solver.monitored_fasteners must be < {n_f}, got {monitored}")
+    mon = _monitored(model, monitored, label)
     stride = max(1, -(-n_steps // cfg.solver.max_history_samples))
     out = dyn.output_arrays(n_f, n_steps // stride, mon.size)
     args = kernel_args(model, speed, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp, track_mode=track_mode,
@@ -266,6 +300,88 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
     ext = out.extremes
     return DynamicRun(
         v_kmh=v_kmh, dt_s=dt, n_steps=n_steps, wall_s=wall, fastener_x_m=model.track.fastener_x.copy(),
+        peak_front_Pa=out.peak_front, peak_rear_Pa=out.peak_rear, base_disp_max_m=out.max_disp,
+        base_vel_max_m_s=out.max_vel, base_acc_max_m_s2=out.max_acc, wheel_force_max_N=ext[0],
+        wheel_force_min_N=ext[1], rail_disp_max_m=ext[2], fastener_force_max_N=ext[3], scc_stress_max_Pa=ext[4],
+        subgrade_stress_max_Pa=ext[5], monitored=mon, history=out.hist, stability=lim)
+
+
+def _monitored(model: Model, monitored: list[int] | None, label: str) -> np.ndarray:
+    """The monitored fasteners' indices (``solver.monitored_fasteners`` by default; -1: the one nearest mid-run)."""
+    n_f = model.track.n_dst
+    if monitored is None:
+        monitored = list(model.cfg.solver.monitored_fasteners)
+    daf_idx = model.daf_fasteners()
+    mid = int(daf_idx[daf_idx.size // 2]) if daf_idx.size else n_f // 2
+    mon = np.array([mid if i < 0 else i for i in monitored], dtype=np.int64)
+    if np.any(mon >= n_f):
+        raise SimulationError(f"{label}: solver.monitored_fasteners must be < {n_f}, got {monitored}")
+    return mon
+
+
+#: Newton tolerance of the quasi-static contact [N]: far below anything a stress peak resolves (1e-9 of a
+#: static wheel load), far above the round-off of the 4 x 4 solve.
+CONTACT_TOL_N = 1e-4
+CONTACT_MAX_ITER = 30
+
+
+def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: float, *,
+                           profile_x0: float = 0.0, dt_s: float | None = None, run_length_m: float | None = None,
+                           monitored: list[int] | None = None, label: str = "",
+                           order: int = low_speed.DEFAULT_ORDER) -> DynamicRun:
+    """:func:`run_dynamic` by the car on the quasi-static track (:mod:`vtdaf.model.low_speed`), what
+    ``run_dynamic(..., method="quasi_static_track")`` calls; ``order`` is that of the track's expansion
+    (LS1) (0: the static track alone; the default 2), ``dt_s`` defaults to ``solver.low_speed_dt_s``.
+
+    The car starts in the explicit run's initial state (:func:`initial_state`).  The outputs are those of
+    the explicit run, with the base velocity and acceleration the finite differences in time of the
+    quasi-static base displacement.  ``wall_s`` counts the tables (and the model's speed-independent
+    coefficients when this run builds them) and the stepping.
+    """
+    label = label or f"v={v_kmh:g} km/h"
+    dt_s = model.cfg.solver.low_speed_dt_s if dt_s is None else dt_s
+    cfg, car, track = model.cfg, model.car, model.track
+    t0 = time.perf_counter()
+    speed = v_kmh * KMH
+    run = cfg.solver.run_length_m if run_length_m is None else run_length_m
+    n_steps = int(round(run / (speed * dt_s)))
+    ramp = cfg.solver.ramp_length_m
+    mon = _monitored(model, monitored, label)
+    state = initial_state(model, profile_x0, profile_dx, profile, speed, ramp)
+    zv, vv = state.zv.copy(), state.vv.copy()
+    x_c0 = model.x_centre0()
+    x_c1 = x_c0 + speed * dt_s * n_steps
+    window = model.window_m
+    reach = window + float(np.max(np.abs(car.wheel_offsets))) + 0.1
+    x_f = track.fastener_x
+    tracked = np.flatnonzero((x_f >= x_c0 - window - 1.0) & (x_f <= x_c1 + window + 1.0))
+    tab = low_speed.tables(track, model.slow_expansion(), car.wheel_offsets, speed, (x_c0, x_c1),
+                           np.union1d(tracked, mon), reach, order=order)
+    # the least stable step over the run's car positions, every 20th of the table's (0.4 m)
+    lim = low_speed.car_stability(car, tab.flex[::20])
+    if dt_s > lim.dt_max_s:
+        raise SimulationError(
+            f"{label}: solver.low_speed_dt_s = {dt_s:g} s is unstable for the car on the quasi-static track; the "
+            f"limit is {lim.dt_max_s:.4g} s (highest natural frequency {lim.omega_max_rad_s / 2 / np.pi:.0f} Hz, "
+            f"{lim.governing}, damping ratio {lim.xi_at_max:.3f}, Zhai's method psi = phi = 0.5)")
+    stride = max(1, -(-n_steps // cfg.solver.max_history_samples))
+    out = dyn.output_arrays(track.n_dst, n_steps // stride, mon.size)
+    args = dyn.LowSpeedRun(
+        x_c0=float(x_c0), speed=float(speed), wheel_off=car.wheel_offsets, veh=car.veh,
+        profile=np.ascontiguousarray(profile, dtype=float), prof_x0=float(profile_x0), prof_dx=float(profile_dx),
+        ramp=float(ramp), window_m=float(window), spacing=float(cfg.fastener.spacing_m), blowup_m=BLOWUP_M,
+        p_tol=CONTACT_TOL_N, max_iter=CONTACT_MAX_ITER, monitored=mon, hist_stride=int(stride))
+    status, step = dyn.run_low_speed_kernel(n_steps, float(dt_s), args, tab, zv, vv, out)
+    wall = time.perf_counter() - t0
+    if status != dyn.STATUS_OK:
+        what = {dyn.STATUS_NONFINITE: "a non-finite value (NaN or infinity)",
+                dyn.STATUS_BLOWUP: f"a wheel or rail displacement beyond {BLOWUP_M:g} m (the solution blew up)",
+                dyn.STATUS_NO_CONVERGENCE: "contact forces that do not converge"}[status]
+        raise SimulationError(f"{label}: {what} at t = {step * dt_s:.5f} s (step {step} of {n_steps}) on the "
+                              f"quasi-static track; try a smaller solver.low_speed_dt_s or check the parameters")
+    ext = out.extremes
+    return DynamicRun(
+        v_kmh=v_kmh, dt_s=dt_s, n_steps=n_steps, wall_s=wall, fastener_x_m=track.fastener_x.copy(),
         peak_front_Pa=out.peak_front, peak_rear_Pa=out.peak_rear, base_disp_max_m=out.max_disp,
         base_vel_max_m_s=out.max_vel, base_acc_max_m_s2=out.max_acc, wheel_force_max_N=ext[0],
         wheel_force_min_N=ext[1], rail_disp_max_m=ext[2], fastener_force_max_N=ext[3], scc_stress_max_Pa=ext[4],
