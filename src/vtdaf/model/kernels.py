@@ -473,6 +473,49 @@ def output_arrays(n_f, n_rows, n_monitored):
                    hist=np.full((n_rows, HIST_WHEEL_COLS + HIST_PER_FASTENER * n_monitored), np.nan))
 
 
+# --- what both kernels record at every step (one rule for the explicit and the low-speed run) ----------
+
+@njit(cache=True, fastmath=FASTMATH)
+def _record_wheels(p, wr, extremes):
+    """Wheel-force maximum and minimum [N] and the rail's largest displacement under a wheel [m] so far
+    (``extremes[0:3]``), from this step's wheel forces ``p`` and rail displacements ``wr``."""
+    for j in range(p.shape[0]):
+        if p[j] > extremes[0]:
+            extremes[0] = p[j]
+        if p[j] < extremes[1]:
+            extremes[1] = p[j]
+        if wr[j] > extremes[2]:
+            extremes[2] = wr[j]
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def _window_fasteners(x_c, window_m, spacing, n):
+    """First and last fastener (of ``n``) within ``window_m`` [m] of the car centre ``x_c`` [m]; fastener i
+    stands at (i + 0.5) ``spacing``."""
+    i_lo = int(np.ceil((x_c - window_m) / spacing - 0.5))
+    i_hi = int(np.floor((x_c + window_m) / spacing - 0.5))
+    if i_lo < 0:
+        i_lo = 0
+    if i_hi > n - 1:
+        i_hi = n - 1
+    return i_lo, i_hi
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def _record_peak(i, sig, wb, x_c, spacing, peak_front, peak_rear, max_disp):
+    """The DAF's peak rule (paper Eq. 11; run_kernel writes it out in its hot loop): the subgrade stress ``sig`` [Pa] under fastener i counts for the
+    front bogie while the car centre has not passed the fastener, for the rear bogie after; and the base's
+    largest displacement ``wb`` [m] there."""
+    if (i + 0.5) * spacing >= x_c:
+        if sig > peak_front[i]:
+            peak_front[i] = sig
+    else:
+        if sig > peak_rear[i]:
+            peak_rear[i] = sig
+    if abs(wb) > max_disp[i]:
+        max_disp[i] = abs(wb)
+
+
 @njit(cache=True, fastmath=FASTMATH)
 def run_kernel(n_steps, dt, run, trk, st, out):
     """Integrate the coupled system over ``n_steps`` steps of ``dt`` [s].
@@ -591,25 +634,16 @@ def run_kernel(n_steps, dt, run, trk, st, out):
 
         # --- outputs ---
         x_c = x_c0 + speed * t
-        for j in range(n_w):
-            if p_out[j] > extremes[0]:
-                extremes[0] = p_out[j]
-            if p_out[j] < extremes[1]:
-                extremes[1] = p_out[j]
-            if wr_out[j] > extremes[2]:
-                extremes[2] = wr_out[j]
+        _record_wheels(p_out, wr_out, extremes)
         if integrate_sub:
-            i_lo = int(np.ceil((x_c - window_m) / spacing - 0.5))
-            i_hi = int(np.floor((x_c + window_m) / spacing - 0.5))
-            if i_lo < 0:
-                i_lo = 0
-            if i_hi > n - 1:
-                i_hi = n - 1
+            i_lo, i_hi = _window_fasteners(x_c, window_m, spacing, n)
             for i in range(i_lo, i_hi + 1):
                 b = f_base[i]
                 wb = _point_value(chi_f, i, b, qb)
                 vb_i = _point_value(chi_f, i, b, vb)
                 sig = (ks * wb + cs * vb_i) / bw
+                # _record_peak's rule, written out: called here it costs a tenth of the step (15.5 against
+                # 14.0 us); tests/test_low_speed.py holds the two kernels to the same peaks on a smooth rail.
                 if (i + 0.5) * spacing >= x_c:
                     if sig > peak_front[i]:
                         peak_front[i] = sig
@@ -895,34 +929,17 @@ def run_low_speed_kernel(n_steps, dt, run, tab, zv, vv, out):
 
         # --- outputs ---
         x_c = run.x_c0 + run.speed * t
+        _record_wheels(p, wr, extremes)
         for j in range(n_w):
-            if p[j] > extremes[0]:
-                extremes[0] = p[j]
-            if p[j] < extremes[1]:
-                extremes[1] = p[j]
-            if wr[j] > extremes[2]:
-                extremes[2] = wr[j]
             m, w0, w1, w2, w3 = _lagrange4(x_c + run.wheel_off[j], 0.0, tab.line_dx, 1 << 62)
             lm[j] = m
             lw[j, 0], lw[j, 1], lw[j, 2], lw[j, 3] = w0, w1, w2, w3
-        i_lo = int(np.ceil((x_c - window_m) / spacing - 0.5))
-        i_hi = int(np.floor((x_c + window_m) / spacing - 0.5))
-        if i_lo < 0:
-            i_lo = 0
-        if i_hi > n_f - 1:
-            i_hi = n_f - 1
+        i_lo, i_hi = _window_fasteners(x_c, window_m, spacing, n_f)
         for i in range(i_lo, i_hi + 1):
             _readouts(lines, line_start[i], n_loc, i, p, lm, lw, rd)
             sig = rd[RD_SUBGRADE]
             wb = rd[RD_BASE]
-            if (i + 0.5) * spacing >= x_c:
-                if sig > peak_front[i]:
-                    peak_front[i] = sig
-            else:
-                if sig > peak_rear[i]:
-                    peak_rear[i] = sig
-            if abs(wb) > max_disp[i]:
-                max_disp[i] = abs(wb)
+            _record_peak(i, sig, wb, x_c, spacing, peak_front, peak_rear, max_disp)
             run_len[i] = run_len[i] + 1 if last[i] == step - 1 else 1
             if run_len[i] >= 3:
                 vb = (3.0 * wb - 4.0 * wb1[i] + wb2[i]) / (2.0 * dt)

@@ -284,7 +284,7 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
 
     n_f = model.track.n_dst
     mon = _monitored(model, monitored, label)
-    stride = max(1, -(-n_steps // cfg.solver.max_history_samples))
+    stride = _history_stride(model, n_steps)
     out = dyn.output_arrays(n_f, n_steps // stride, mon.size)
     args = kernel_args(model, speed, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp, track_mode=track_mode,
                        load_mode=load_mode, p_const=p_const, monitored=mon, hist_stride=stride)
@@ -297,6 +297,18 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
             f"a wheel or rail displacement beyond {BLOWUP_M:g} m (the solution blew up)"
         raise SimulationError(f"{label}: {what} at t = {step * dt:.5f} s (step {step} of {n_steps}); "
                               f"try a smaller solver.dt_s or check the parameters")
+    return _dynamic_run(model, v_kmh, dt, n_steps, wall, out, mon, lim)
+
+
+def _history_stride(model: Model, n_steps: int) -> int:
+    """Steps between stored history samples: at most ``solver.max_history_samples`` of them."""
+    return max(1, -(-n_steps // model.cfg.solver.max_history_samples))
+
+
+def _dynamic_run(model: Model, v_kmh: float, dt: float, n_steps: int, wall: float, out: dyn.Outputs,
+                 mon: np.ndarray, lim) -> DynamicRun:
+    """The :class:`DynamicRun` of a kernel's outputs; ``out.extremes`` holds the wheel force maximum and minimum,
+    the rail displacement, fastener force, SCC and subgrade stress maxima, in that order."""
     ext = out.extremes
     return DynamicRun(
         v_kmh=v_kmh, dt_s=dt, n_steps=n_steps, wall_s=wall, fastener_x_m=model.track.fastener_x.copy(),
@@ -364,7 +376,7 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
             f"{label}: solver.low_speed_dt_s = {dt_s:g} s is unstable for the car on the quasi-static track; the "
             f"limit is {lim.dt_max_s:.4g} s (highest natural frequency {lim.omega_max_rad_s / 2 / np.pi:.0f} Hz, "
             f"{lim.governing}, damping ratio {lim.xi_at_max:.3f}, Zhai's method psi = phi = 0.5)")
-    stride = max(1, -(-n_steps // cfg.solver.max_history_samples))
+    stride = _history_stride(model, n_steps)
     out = dyn.output_arrays(track.n_dst, n_steps // stride, mon.size)
     args = dyn.LowSpeedRun(
         x_c0=float(x_c0), speed=float(speed), wheel_off=car.wheel_offsets, veh=car.veh,
@@ -379,13 +391,7 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
                 dyn.STATUS_NO_CONVERGENCE: "contact forces that do not converge"}[status]
         raise SimulationError(f"{label}: {what} at t = {step * dt_s:.5f} s (step {step} of {n_steps}) on the "
                               f"quasi-static track; try a smaller solver.low_speed_dt_s or check the parameters")
-    ext = out.extremes
-    return DynamicRun(
-        v_kmh=v_kmh, dt_s=dt_s, n_steps=n_steps, wall_s=wall, fastener_x_m=track.fastener_x.copy(),
-        peak_front_Pa=out.peak_front, peak_rear_Pa=out.peak_rear, base_disp_max_m=out.max_disp,
-        base_vel_max_m_s=out.max_vel, base_acc_max_m_s2=out.max_acc, wheel_force_max_N=ext[0],
-        wheel_force_min_N=ext[1], rail_disp_max_m=ext[2], fastener_force_max_N=ext[3], scc_stress_max_Pa=ext[4],
-        subgrade_stress_max_Pa=ext[5], monitored=mon, history=out.hist, stability=lim)
+    return _dynamic_run(model, v_kmh, dt_s, n_steps, wall, out, mon, lim)
 
 
 @dataclass

@@ -37,14 +37,6 @@ __all__ = [
 ]
 
 
-def _safe_ratio(num: np.ndarray, den: np.ndarray, min_den: float) -> np.ndarray:
-    num, den = np.broadcast_arrays(np.asarray(num, float), np.asarray(den, float))
-    out = np.full(num.shape, np.nan)
-    ok = np.abs(den) > min_den
-    out[ok] = num[ok] / den[ok]
-    return out
-
-
 RESIDUAL_UNITS = {"parameter": "-", "min_residual": "-", "min_rel_residual": "-", "v_kmh_at_min": "km/h",
                   "lam_at_min": "-", "max_residual": "-", "max_rel_residual": "-", "v_kmh_at_max": "km/h",
                   "lam_at_max": "-", "min_rel_any": "-", "max_rel_any": "-", "n_points": "-",
@@ -83,7 +75,7 @@ def residual_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, *, v_rang
     for name, p in pred.items():
         sim = g[name].to_numpy()
         res = np.asarray(p) - sim
-        rel = _safe_ratio(res, sim, 0.0)
+        rel = pr.ratio(res, sim, "relative residual", min_denominator=0.0)
         # points with a zero simulated value (β at λ = 0) have no relative residual; they are
         # left out of the extremes unless nothing else is left
         cand = np.flatnonzero(np.isfinite(rel)) if np.isfinite(rel).any() else np.arange(res.size)

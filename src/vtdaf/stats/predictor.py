@@ -36,6 +36,7 @@ __all__ = [
     "PredictorCoefficients",
     "COEFFICIENT_UNITS",
     "CdfCrossing",
+    "ratio",
     "speed_index_mu",
     "speed_index_beta",
     "irregularity_index_mu",
@@ -248,8 +249,10 @@ def _check_scalar_v(v, coef) -> float:
 # =========================================================================== index definitions
 
 
-def _ratio(num, den, name: str, min_denominator: float | None = None):
-    """num/den; a zero denominator raises, or with ``min_denominator`` every |den| <= it gives NaN."""
+def ratio(num, den, name: str, min_denominator: float | None = None):
+    """num/den elementwise, the form of every index of Eqs. 15-20 (and of a relative residual): a zero
+    denominator raises ValueError naming ``name``, or with ``min_denominator`` every ``|den| <= min_denominator``
+    gives NaN."""
     num, den = np.broadcast_arrays(np.asarray(num, dtype=float), np.asarray(den, dtype=float))
     if min_denominator is None:
         if np.any(den == 0):
@@ -278,7 +281,7 @@ def speed_index_mu(mu_v, mu_400, *, min_denominator: float | None = None):
         Where the normalising difference is at most this in magnitude the index is NaN; by default a zero
         difference raises ``ValueError``.
     """
-    return _ratio(np.asarray(mu_v, dtype=float) - 1.0, np.asarray(mu_400, dtype=float) - 1.0, "speed_index_mu",
+    return ratio(np.asarray(mu_v, dtype=float) - 1.0, np.asarray(mu_400, dtype=float) - 1.0, "speed_index_mu",
                   min_denominator)
 
 
@@ -292,7 +295,7 @@ def speed_index_beta(beta_v, beta_400, *, min_denominator: float | None = None):
     min_denominator : float, optional
         As :func:`speed_index_mu`.
     """
-    return _ratio(beta_v, beta_400, "speed_index_beta", min_denominator)
+    return ratio(beta_v, beta_400, "speed_index_beta", min_denominator)
 
 
 def irregularity_index_mu(mu_lam, mu_0632, mu_099, *, min_denominator: float | None = None):
@@ -306,7 +309,7 @@ def irregularity_index_mu(mu_lam, mu_0632, mu_099, *, min_denominator: float | N
         As :func:`speed_index_mu`.
     """
     mu_0632 = np.asarray(mu_0632, dtype=float)
-    return _ratio(np.asarray(mu_lam, dtype=float) - mu_0632, np.asarray(mu_099, dtype=float) - mu_0632,
+    return ratio(np.asarray(mu_lam, dtype=float) - mu_0632, np.asarray(mu_099, dtype=float) - mu_0632,
                   "irregularity_index_mu", min_denominator)
 
 
@@ -320,7 +323,7 @@ def irregularity_index_beta(beta_lam, beta_0632, *, min_denominator: float | Non
     min_denominator : float, optional
         As :func:`speed_index_mu`.
     """
-    return _ratio(beta_lam, beta_0632, "irregularity_index_beta", min_denominator)
+    return ratio(beta_lam, beta_0632, "irregularity_index_beta", min_denominator)
 
 
 # =========================================================================== functional forms
