@@ -1,7 +1,7 @@
 """Cheaper 5 km/h runs against the explicit runs of the paper grid (issue 12).
 
 For every lambda of the grid (seed 0) the 5 km/h scenario is run as the workflow runs it
-(``workflow_support.run_tables`` over the stored irregularity table) by one of the low-speed options:
+(``workflow_support.scenario_run`` over the stored irregularity table) by one of the low-speed options:
 
 * ``--method quasi_static_track``: the car on a quasi-static track (``solver.low_speed_method``,
   :mod:`vtdaf.model.low_speed`), time step ``solver.low_speed_dt_s`` (or ``--dt``);
@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from vtdaf import io
 from vtdaf import workflow_support as ws
@@ -77,7 +78,10 @@ def compare(results: Path, method: str, order: int, dt_s: float | None) -> None:
         if method == "explicit" and lam == LAMS[0]:
             run_dynamic(model, V_KMH, profile["eta_m"].to_numpy(), cfg.irregularity.dx_m, run_length_m=1.0)  # JIT
         if order == 2 or method == "explicit":
-            peaks, _, _ = ws.run_tables(model, V_KMH, lam, 0, profile)   # the workflow's own path
+            # the workflow's own path (its dynamics job), on the model built here
+            peaks, _, _ = ws.scenario_run(V_KMH, lam, 0, profile["x_m"].to_numpy(), profile["eta_m"].to_numpy(),
+                                          model.cfg, model=model)
+            peaks = pd.DataFrame(peaks)
         else:
             run = run_quasi_static_track(model, V_KMH, profile["eta_m"].to_numpy(), cfg.irregularity.dx_m,
                                          order=order)

@@ -14,12 +14,16 @@ import json
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import pandas as pd
+import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vtdaf import __version__
+
+if TYPE_CHECKING:  # pandas is imported where a table is read or written as a DataFrame, not by the lean jobs
+    import pandas as pd
 
 SCHEMA_VERSION = 1
 META_KEY = b"vtdaf"
@@ -70,7 +74,25 @@ def write_table(df: pd.DataFrame, path: str | Path, *, kind: str, units: dict[st
     missing = [c for c in df.columns if c not in units]
     if missing:
         raise TableError(f"{kind}: no unit given for column(s) {', '.join(map(str, missing))}")
-    table = pa.Table.from_pandas(df, preserve_index=False)
+    return _write_arrow(pa.Table.from_pandas(df, preserve_index=False), path, kind=kind, units=units,
+                        config_hash=config_hash, config=config, scenario=scenario, extra=extra)
+
+
+def write_columns(columns: dict, path: str | Path, *, kind: str, units: dict[str, str], config=None,
+                  config_hash: str = "", scenario: dict | None = None, extra: dict | None = None) -> Path:
+    """:func:`write_table` for a table given as ``{name: numpy array}`` (in column order), without pandas: the
+    same bytes as ``write_table(pd.DataFrame(columns), ...)``, for the jobs that do not import pandas."""
+    if config is not None:
+        config_hash = config.config_hash()
+    missing = [c for c in columns if c not in units]
+    if missing:
+        raise TableError(f"{kind}: no unit given for column(s) {', '.join(map(str, missing))}")
+    return _write_arrow(pa.table(columns), path, kind=kind, units=units, config_hash=config_hash, config=config,
+                        scenario=scenario, extra=extra)
+
+
+def _write_arrow(table: pa.Table, path, *, kind, units, config_hash, config, scenario, extra) -> Path:
+    """The tail of :func:`write_table` and :func:`write_columns`: units, metadata, atomic zstd Parquet."""
     fields = [f.with_metadata({"unit": units[f.name]}) for f in table.schema]
     meta = {"schema_version": SCHEMA_VERSION, "package_version": __version__, "kind": kind,
             "config_hash": config_hash, "scenario": scenario or {}}
@@ -104,14 +126,31 @@ def read_units(path: str | Path) -> dict[str, str]:
 
 def read_table(path: str | Path, kind: str | None = None) -> pd.DataFrame:
     """Read a vtdaf table; with ``kind``, check that the file is of that kind."""
+    import pandas as pd
+
+    _check_kind(path, kind)
+    return pd.read_parquet(path)
+
+
+def read_columns(path: str | Path, columns: list[str], kind: str | None = None) -> list:
+    """The named columns of a vtdaf table as (writable) numpy arrays, without pandas; with ``kind``, check that
+    the file is of that kind."""
+    _check_kind(path, kind)
+    table = pq.read_table(path, columns=columns)
+    # pyarrow's arrays are read-only views; numba would compile a kernel of its own for those
+    return [np.array(table.column(c).to_numpy()) for c in columns]
+
+
+def _check_kind(path, kind: str | None) -> None:
     meta = read_metadata(path)
     if kind is not None and meta.get("kind") != kind:
         raise TableError(f"{path}: expected a {kind!r} table, found {meta.get('kind')!r}")
-    return pd.read_parquet(path)
 
 
 def describe_table(path: str | Path, n_rows: int = 5) -> str:
     """Human-readable summary: metadata, columns with units and dtypes, first rows (``vtdaf inspect``)."""
+    import pandas as pd
+
     meta = read_metadata(path)
     units = read_units(path)
     df = pd.read_parquet(path)

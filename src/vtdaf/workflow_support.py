@@ -23,7 +23,8 @@ from typing import Any
 import yaml
 
 # The grid's names, re-exported for the Snakefile and the scripts (ws.scenario_id, ws.WILDCARD_PATTERNS, ...).
-from vtdaf.model.naming import WILDCARD_PATTERNS, monitored_fasteners, number_name, sample_name, scenario_id  # noqa: F401
+from vtdaf.model.naming import (WILDCARD_PATTERNS, check_scenario, monitored_fasteners, number_name,  # noqa: F401
+                                sample_name, scenario_id)
 from vtdaf.model.params import SPEC, WORKFLOW_SECTIONS, ConfigError, ModelConfig, Param, from_dict
 
 # --- file names of the scenario grid: vtdaf.model.naming (light, no numba) ------------------------------
@@ -233,22 +234,32 @@ def irregularity_tables(cfg: ModelConfig, lam: float, seed: int):
     return profile, spec
 
 
-def run_tables(model, v_kmh: float, lam: float, seed: int, profile_df):
-    """Run one scenario over the profile of its irregularity table.  Returns (peaks_df, history_df,
-    history_units); the per-fastener peaks carry :data:`vtdaf.model.scenario.PEAKS_UNITS`."""
-    from vtdaf.model.scenario import check_scenario, history_table, peaks_table
-    from vtdaf.model.simulate import SimulationError, run_dynamic
+def scenario_run(v_kmh: float, lam: float, seed: int, x, eta, cfg: ModelConfig, prepared=None, model=None):
+    """Run one scenario over its irregularity sample (``x`` [m] from 0 every ``irregularity.dx_m``, ``eta`` [m]).
+
+    The run is made on ``prepared`` (a :class:`vtdaf.model.prepared.Prepared`, e.g. the model stage's file,
+    no scipy or pandas needed) when the config's method at this speed is the explicit one, else on ``model``
+    (a :class:`vtdaf.model.simulate.Model`, built here when not given).  Returns (peaks columns, history
+    columns, history units) for :func:`vtdaf.io.write_columns`; the peaks carry
+    :data:`vtdaf.model.prepared.PEAKS_UNITS`.
+    """
+    from vtdaf.model import prepared as prep_mod
 
     v_kmh, lam, seed = check_scenario(v_kmh, lam, seed)
-    x = profile_df["x_m"].to_numpy()
-    dx = model.cfg.irregularity.dx_m
+    dx = cfg.irregularity.dx_m
+    label = f"scenario {scenario_id(v_kmh, lam, seed)}"
     if x.size < 2 or not math.isclose(x[1] - x[0], dx, rel_tol=1e-12) or x[0] != 0.0:
-        raise SimulationError(f"{scenario_id(v_kmh, lam, seed)}: the irregularity table is not sampled from "
-                              f"0 every irregularity.dx_m = {dx:g} m")
-    run = run_dynamic(model, v_kmh, profile_df["eta_m"].to_numpy(), dx,
-                      label=f"scenario {scenario_id(v_kmh, lam, seed)}")
-    hist, hist_units = history_table(run, v_kmh, lam, seed)
-    return peaks_table(model, run, v_kmh, lam, seed), hist, hist_units
+        raise prep_mod.SimulationError(f"{scenario_id(v_kmh, lam, seed)}: the irregularity table is not sampled "
+                                       f"from 0 every irregularity.dx_m = {dx:g} m")
+    if prepared is not None and prep_mod.run_method(cfg, v_kmh) == "explicit":
+        run, daf_fasteners = prep_mod.run(prepared, v_kmh, eta, dx, label=label), prepared.daf_fasteners
+    else:
+        from vtdaf.model.simulate import build_model, run_dynamic
+
+        model = model if model is not None else build_model(cfg)
+        run, daf_fasteners = run_dynamic(model, v_kmh, eta, dx, label=label), model.daf_fasteners()
+    hist, hist_units = prep_mod.history_table_columns(run, v_kmh, lam, seed)
+    return prep_mod.peaks_columns(run, daf_fasteners, v_kmh, lam, seed), hist, hist_units
 
 
 def reference_table(model):

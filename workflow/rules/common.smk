@@ -54,8 +54,8 @@ def name(v, lam, seed):
 
 
 def batch_files(stage, speeds=None):
-    """The per-scenario files of one stage for every speed of one (λ, seed) batch: a job runs all speeds
-    over one irregularity sample, so the model, its stability check and the imports are paid once."""
+    """The per-scenario files of one stage for every speed of one (λ, seed) batch: a daf or fit job takes all
+    speeds of one irregularity sample (seconds of work a job, so that the imports are paid once a sample)."""
     return [f"results/{stage}/v{ws.number_name(v)}_lam{{lam}}_s{{seed}}.parquet" for v in (speeds or RUN_SPEEDS)]
 
 

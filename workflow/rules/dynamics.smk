@@ -1,41 +1,66 @@
-# Stages 2-3: the dynamic run of every scenario, and the quasi-static reference σ0 (computed once; it does
-# not depend on λ).  With daf.reference = run_5kmh the reference is the dynamics rule at that speed.
-# One job runs every speed over one irregularity sample and writes one file per scenario; asking for one
-# scenario's file (snakemake results/runs/v400_lam0.632_s0.parquet) reruns the speeds of its sample.
+# Stages 1b-3: the model prepared once per config, the dynamic run of every scenario (one job each), and the
+# quasi-static reference σ0 (computed once; it does not depend on λ).  With daf.reference = run_5kmh the
+# reference is the dynamics rule at that speed.
+#
+# The model stage builds the track and checks its stable step once, and writes what every run needs
+# (vtdaf.model.prepared, results/model/prepared.npz); a dynamics job loads it, runs its scenario and imports
+# neither scipy nor pandas.  Rerunning one scenario's file reruns that scenario alone:
+#   snakemake -j1 --forcerun dynamics results/runs/v400_lam0.632_s0.parquet
 #
 # Monitored time histories (results/histories/) are written where something reads them: with
 # output.histories = needed (the default) by the runs of the samples in HISTORY_SAMPLES (rule
 # dynamics_monitored: the figure sample's λ and the diagnosis sample), with output.histories = all by every run.
 
 
-rule dynamics:
+# Every dynamics job waits for it, and every DAF job for the reference: both first (priority), a few seconds.
+rule model:
     input:
-        profile=rules.irregularity.output.profile,
         sources=MODEL_SOURCES,
     output:
-        peaks=batch_files("runs"),
-        **({"history": batch_files("histories")} if config["output"]["histories"] == "all" else {}),
+        model="results/model/prepared.npz",
     params:
         config_hash=CONFIG_HASH,
-        speeds=RUN_SPEEDS,
+    priority: 50
     log:
-        "logs/dynamics/lam{lam}_s{seed}.log",
+        "logs/model/prepared.log",
     benchmark:
-        "benchmarks/out/dynamics/lam{lam}_s{seed}.tsv"
+        "benchmarks/out/model/prepared.tsv"
     threads: 1
     resources:
         mem_mb=1000,
+    script:
+        "../scripts/model.py"
+
+
+rule dynamics:
+    input:
+        profile=rules.irregularity.output.profile,
+        model=rules.model.output.model,
+        sources=MODEL_SOURCES,
+    output:
+        peaks="results/runs/v{v}_lam{lam}_s{seed}.parquet",
+        **({"history": "results/histories/v{v}_lam{lam}_s{seed}.parquet"}
+           if config["output"]["histories"] == "all" else {}),
+    params:
+        config_hash=CONFIG_HASH,
+    log:
+        "logs/dynamics/v{v}_lam{lam}_s{seed}.log",
+    benchmark:
+        "benchmarks/out/dynamics/v{v}_lam{lam}_s{seed}.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
     script:
         "../scripts/dynamics.py"
 
 
 if config["output"]["histories"] == "needed":
 
-    # The same runs, with their histories, for the samples whose histories are read.
+    # The same run, with its histories, for the samples whose histories are read.
     use rule dynamics as dynamics_monitored with:
         output:
-            peaks=batch_files("runs"),
-            history=batch_files("histories"),
+            peaks="results/runs/v{v}_lam{lam}_s{seed}.parquet",
+            history="results/histories/v{v}_lam{lam}_s{seed}.parquet",
         wildcard_constraints:
             lam=HISTORY_SAMPLES["lam"],
             seed=HISTORY_SAMPLES["seed"],
@@ -43,7 +68,6 @@ if config["output"]["histories"] == "needed":
     ruleorder: dynamics_monitored > dynamics
 
 
-# Every DAF job waits for σ0: scheduled first (a few seconds), so that DAF and fit jobs overlap the runs.
 rule reference:
     input:
         sources=MODEL_SOURCES,

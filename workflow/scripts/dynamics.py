@@ -1,5 +1,8 @@
-"""Stage 2: the dynamic runs over one irregularity sample, every speed: per-fastener peaks, and the monitored
-histories where the rule asks for them (output.histories), one table (or pair) per scenario."""
+"""Stage 2: the dynamic run of one scenario (v, λ, seed) on the prepared model of the model stage: its
+per-fastener peaks, and its monitored histories where the rule asks for them (output.histories).
+
+The job imports numpy, numba's kernels and pyarrow only (no scipy, no pandas, no model build) unless the
+config runs this speed by another method than the explicit one (solver.low_speed_method)."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
@@ -7,20 +10,15 @@ import sys
 import time
 
 from vtdaf import io
-from vtdaf.model.scenario import PEAKS_UNITS
-from vtdaf.model.simulate import build_model
+from vtdaf.model import prepared
 
-lam, seed = float(snakemake.wildcards.lam), int(snakemake.wildcards.seed)
-profile = io.read_table(snakemake.input.profile, kind="irregularity_profile")
-model = build_model(cfg)
-speeds = snakemake.params.speeds
-history_paths = snakemake.output.history if hasattr(snakemake.output, "history") else [None] * len(speeds)
-for k, (v, peaks_path, history_path) in enumerate(zip(speeds, snakemake.output.peaks, history_paths, strict=True)):
-    t0 = time.perf_counter()
-    peaks, history, history_units = ws.run_tables(model, v, lam, seed, profile)
-    meta = dict(config=cfg, scenario=ws.scenario_meta(v, lam, seed))
-    io.write_table(peaks, peaks_path, kind="peaks", units=PEAKS_UNITS, **meta)
-    if history_path is not None:
-        io.write_table(history, history_path, kind="history", units=history_units, **meta)
-    print(f"[{k + 1}/{len(speeds)}] {ws.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s",
-          file=sys.stderr)
+t0 = time.perf_counter()
+v, lam, seed = ws.wildcards_scenario(snakemake.wildcards)
+prep = prepared.load(snakemake.input.model, cfg)
+x, eta = io.read_columns(snakemake.input.profile, ["x_m", "eta_m"], kind="irregularity_profile")
+peaks, history, history_units = ws.scenario_run(v, lam, seed, x, eta, cfg, prepared=prep)
+meta = dict(config=cfg, scenario=ws.scenario_meta(v, lam, seed))
+io.write_columns(peaks, snakemake.output.peaks, kind="peaks", units=prepared.PEAKS_UNITS, **meta)
+if hasattr(snakemake.output, "history"):
+    io.write_columns(history, snakemake.output.history, kind="history", units=history_units, **meta)
+print(f"{ws.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)

@@ -8,9 +8,10 @@ names before any compiled code is loaded.
 
 from __future__ import annotations
 
+import math
 import re
 
-__all__ = ["WILDCARD_PATTERNS", "number_name", "scenario_id", "sample_name", "monitored_fasteners"]
+__all__ = ["WILDCARD_PATTERNS", "number_name", "scenario_id", "sample_name", "monitored_fasteners", "check_scenario"]
 
 #: The canonical spellings :func:`number_name` writes (no trailing zeros, no exponent, no leading zeros), as
 #: regular expressions; the workflow uses them as Snakemake ``wildcard_constraints`` so that ``v400`` and
@@ -42,3 +43,22 @@ def monitored_fasteners(history_df) -> list[int]:
     :func:`vtdaf.model.simulate.history_columns`)."""
     found = {int(m.group(1)) for c in history_df.columns if (m := re.fullmatch(r"f(\d+)_.*", c))}
     return sorted(found)
+
+
+def check_scenario(v_kmh, lam, seed) -> tuple[float, float, int]:
+    """Validate a scenario's numbers; raise ValueError naming the bad one."""
+    try:
+        v = float(v_kmh)
+    except (TypeError, ValueError):
+        raise ValueError(f"speed must be a number in km/h, got {v_kmh!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise ValueError(f"speed must be > 0 km/h, got {v_kmh!r}")
+    try:
+        lam_f = float(lam)
+    except (TypeError, ValueError):
+        raise ValueError(f"lam must be a number in [0, 1), got {lam!r}") from None
+    if not (0.0 <= lam_f < 1.0):
+        raise ValueError(f"lam must be in [0, 1), got {lam!r} (lam -> 1 is an infinitely rough track)")
+    if isinstance(seed, bool) or int(seed) != seed or int(seed) < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    return v, lam_f, int(seed)

@@ -13,28 +13,10 @@ import numpy as np
 import pandas as pd
 
 from vtdaf.model.irregularity import generate_profile, spectrum_options
-from vtdaf.model.naming import scenario_id
+from vtdaf.model.naming import check_scenario, scenario_id  # noqa: F401  (check_scenario re-exported)
 from vtdaf.model.params import ModelConfig
-from vtdaf.model.simulate import DynamicRun, Model, QuasiStatic, history_columns, quasi_static_reference, run_dynamic
-
-
-def check_scenario(v_kmh, lam, seed) -> tuple[float, float, int]:
-    """Validate a scenario's numbers; raise ValueError naming the bad one."""
-    try:
-        v = float(v_kmh)
-    except (TypeError, ValueError):
-        raise ValueError(f"speed must be a number in km/h, got {v_kmh!r}") from None
-    if not np.isfinite(v) or v <= 0:
-        raise ValueError(f"speed must be > 0 km/h, got {v_kmh!r}")
-    try:
-        lam_f = float(lam)
-    except (TypeError, ValueError):
-        raise ValueError(f"lam must be a number in [0, 1), got {lam!r}") from None
-    if not (0.0 <= lam_f < 1.0):
-        raise ValueError(f"lam must be in [0, 1), got {lam!r} (lam -> 1 is an infinitely rough track)")
-    if isinstance(seed, bool) or int(seed) != seed or int(seed) < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    return v, lam_f, int(seed)
+from vtdaf.model.prepared import PEAKS_UNITS, history_table_columns, peaks_columns, scenario_keys  # noqa: F401
+from vtdaf.model.simulate import DynamicRun, Model, QuasiStatic, quasi_static_reference, run_dynamic
 
 
 def irregularity(cfg: ModelConfig, length_m: float, lam: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -101,34 +83,18 @@ DAF_UNITS = {"v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "x_m": "
 
 
 def _with_keys(df: pd.DataFrame, v_kmh: float, lam: float, seed: int) -> pd.DataFrame:
-    keys = pd.DataFrame({"v_kmh": np.full(len(df), float(v_kmh)), "lam": np.full(len(df), float(lam)),
-                         "seed": np.full(len(df), int(seed), dtype=np.int64)})
+    keys = pd.DataFrame(scenario_keys(len(df), v_kmh, lam, seed))
     return pd.concat([keys, df.reset_index(drop=True)], axis=1)
 
 
 def peaks_table(model: Model, run: DynamicRun, v_kmh: float, lam: float, seed: int) -> pd.DataFrame:
-    """Per-fastener peaks of the dynamic run (every fastener; -inf where the car never came near)."""
-    df = pd.DataFrame({
-        "fastener": np.arange(model.track.n_dst, dtype=np.int64), "x_m": model.track.fastener_x,
-        "in_daf_stretch": np.isin(np.arange(model.track.n_dst), model.daf_fasteners()),
-        "peak_front_Pa": run.peak_front_Pa, "peak_rear_Pa": run.peak_rear_Pa,
-        "base_disp_max_m": run.base_disp_max_m, "base_vel_max_m_s": run.base_vel_max_m_s,
-        "base_acc_max_m_s2": run.base_acc_max_m_s2})
-    return _with_keys(df, v_kmh, lam, seed)
-
-
-PEAKS_UNITS = {"v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "x_m": "m", "in_daf_stretch": "-",
-               "peak_front_Pa": "Pa", "peak_rear_Pa": "Pa", "base_disp_max_m": "m", "base_vel_max_m_s": "m/s",
-               "base_acc_max_m_s2": "m/s^2"}
+    """Per-fastener peaks of the dynamic run (every fastener; -inf where the car never came near), units
+    :data:`PEAKS_UNITS` (:func:`vtdaf.model.prepared.peaks_columns`)."""
+    return pd.DataFrame(peaks_columns(run, model.daf_fasteners(), v_kmh, lam, seed))
 
 
 def history_table(run: DynamicRun, v_kmh: float, lam: float, seed: int) -> tuple[pd.DataFrame, dict]:
-    """Monitored time histories as a tidy-wide table (one row per stored time) and their units."""
-    cols = history_columns(run.monitored)
-    hist = run.history[~np.isnan(run.history[:, 0])]
-    df = pd.DataFrame({name: hist[:, k] for k, (name, _) in enumerate(cols)})
-    units = {name: unit for name, unit in cols}
-    df = _with_keys(df, v_kmh, lam, seed)
-    units.update({"v_kmh": "km/h", "lam": "-", "seed": "-"})
-    return df, units
-
+    """Monitored time histories as a tidy-wide table (one row per stored time) and their units
+    (:func:`vtdaf.model.prepared.history_table_columns`)."""
+    columns, units = history_table_columns(run, v_kmh, lam, seed)
+    return pd.DataFrame(columns), units

@@ -12,17 +12,14 @@ import numpy as np
 
 from vtdaf.model import kernels as dyn
 from vtdaf.model import low_speed
+from vtdaf.model import prepared as prep_mod
 from vtdaf.model.params import ModelConfig
+# The run's outputs and errors live with the prepared model's run (light: no scipy); re-exported here.
+from vtdaf.model.prepared import (BLOWUP_M, KMH, START_HALF_STEP_M, DynamicRun, Prepared, SimulationError,  # noqa: F401
+                                  Sizes, history_columns)
 from vtdaf.model.system import TrackSystem, assemble, rail_load_vector, stable_time_step, static_solve, stress_influence_lines
 from vtdaf.model.track import TrackModel, build_track
 from vtdaf.model.vehicle import HalfCar, half_car, static_state
-
-KMH = 1.0 / 3.6
-
-
-class SimulationError(RuntimeError):
-    """A run that cannot be carried out or went wrong; the message names the scenario and what happened."""
-
 
 @dataclass
 class Model:
@@ -55,13 +52,9 @@ class Model:
         return self._stability[key]
 
     def run_method(self, v_kmh: float, track_mode: int = dyn.TRACK_FULL, load_mode: int = dyn.LOAD_VEHICLE) -> str:
-        """The method :func:`run_dynamic` uses at ``v_kmh`` [km/h] by the config: ``solver.low_speed_method``
-        at or below ``solver.low_speed_max_kmh`` for the whole track under the car (the only case the
-        quasi-static track is made for), the explicit kernel otherwise."""
-        s = self.cfg.solver
-        if v_kmh <= s.low_speed_max_kmh and track_mode == dyn.TRACK_FULL and load_mode == dyn.LOAD_VEHICLE:
-            return s.low_speed_method
-        return "explicit"
+        """The method :func:`run_dynamic` uses at ``v_kmh`` [km/h] by the config
+        (:func:`vtdaf.model.prepared.run_method`)."""
+        return prep_mod.run_method(self.cfg, v_kmh, track_mode, load_mode)
 
     def slow_expansion(self) -> low_speed.SlowExpansion:
         """The quasi-static track's speed-independent coefficients (:func:`vtdaf.model.low_speed.slow_expansion`),
@@ -84,6 +77,37 @@ class Model:
         x = self.track.fastener_x
         return np.flatnonzero((x >= lo) & (x <= hi))
 
+    def prepared(self, full: bool = True) -> Prepared:
+        """The speed- and profile-independent parts of this model's explicit runs
+        (:class:`vtdaf.model.prepared.Prepared`), built on first use: the kernel's track arrays, and with
+        ``full`` the stable step of the whole track with the car and the static start too (what the
+        workflow's model stage saves for its dynamics jobs)."""
+        key = "prepared_full" if full else "prepared"
+        if key not in self._low_speed:
+            if full:
+                base = self.prepared(False)
+                xc, h = self.x_centre0(), START_HALF_STEP_M
+                loads = np.full(4, self.car.static_wheel_load)
+                q3, wr3 = zip(*(_static_track(self, x, dyn.TRACK_FULL, loads) for x in (xc, xc + h, xc - h)))
+                self._low_speed[key] = Prepared(**{**base.__dict__, "stability": self.stability(),
+                                                   "start_q": np.array(q3), "start_wr": np.array(wr3)})
+            else:
+                t, system = self.track, self.system
+                # Fasteners are numbered along the track, so each slab's are a contiguous range starting here.
+                slab_f_start = np.searchsorted(t.fastener_slab, np.arange(t.n_slabs + 1)).astype(np.int64)
+                track = dyn.Track(
+                    tp=self.tp, rail_w2=t.rail_omega2, n_rm=int(t.n_rail_modes), psi_f=t.psi_f, chi_f=t.chi_f,
+                    f_slab=t.fastener_slab, f_base=t.fastener_base, slab_w2=t.slab_omega2, base_w2=t.base_omega2,
+                    slab_diag=t.slab_scc_diag, c_slab=t.couple_slab, c_base=t.couple_base, c_mat=t.couple_matrix,
+                    base_scc=t.base_scc, base_sub=t.base_sub_diag, slab_x0=t.slab_x0,
+                    slab_len=float(t.slab_modes.length_m), base_x0=t.base_x0,
+                    base_len=float(t.base_modes.length_m), slab_f_start=slab_f_start)
+                sizes = Sizes(system.n_rail, system.n_slab_dof, t.n_slabs, t.n_bases, t.n_dst)
+                self._low_speed[key] = Prepared(
+                    cfg=self.cfg, car=self.car, track_args=track, sizes=sizes, fastener_x=t.fastener_x,
+                    daf_fasteners=self.daf_fasteners(), x_c0=self.x_centre0(), window_m=self.window_m)
+        return self._low_speed[key]
+
 
 def build_model(cfg: ModelConfig) -> Model:
     track = build_track(cfg)
@@ -104,46 +128,6 @@ def build_model(cfg: ModelConfig) -> Model:
     return Model(cfg, track, system, car, tp)
 
 
-@dataclass
-class DynamicRun:
-    """Outputs of one dynamic run (SI units)."""
-
-    v_kmh: float
-    dt_s: float
-    n_steps: int
-    wall_s: float
-    fastener_x_m: np.ndarray
-    peak_front_Pa: np.ndarray
-    peak_rear_Pa: np.ndarray
-    base_disp_max_m: np.ndarray
-    base_vel_max_m_s: np.ndarray
-    base_acc_max_m_s2: np.ndarray
-    wheel_force_max_N: float
-    wheel_force_min_N: float
-    rail_disp_max_m: float
-    fastener_force_max_N: float
-    scc_stress_max_Pa: float
-    subgrade_stress_max_Pa: float
-    monitored: np.ndarray
-    history: np.ndarray  # see kernels.HIST_*; rows = samples
-    stability: object = None
-
-
-def history_columns(monitored: np.ndarray) -> list[tuple[str, str]]:
-    """(name, unit) of every history column; names end in their unit."""
-    cols = [("t_s", "s"), ("x_car_m", "m")]
-    cols += [(f"wheel{j + 1}_force_N", "N") for j in range(4)]
-    cols += [(f"wheel{j + 1}_rail_disp_m", "m") for j in range(4)]
-    for i in monitored:
-        cols += [(f"f{i}_fastener_force_N", "N"), (f"f{i}_scc_stress_Pa", "Pa"),
-                 (f"f{i}_subgrade_stress_Pa", "Pa"), (f"f{i}_base_disp_m", "m"), (f"f{i}_base_vel_m_s", "m/s"),
-                 (f"f{i}_base_acc_m_s2", "m/s^2")]
-    return cols
-
-
-BLOWUP_M = 0.1  # a wheel or rail displacement beyond this ends a run [m]
-
-
 def kernel_args(model: Model, speed_m_s: float, profile: np.ndarray, profile_dx: float, *,
                 profile_x0: float = 0.0, ramp_m: float | None = None, track_mode: int = dyn.TRACK_FULL,
                 load_mode: int = dyn.LOAD_VEHICLE, p_const: np.ndarray | None = None, x_c0: float | None = None,
@@ -159,30 +143,16 @@ def kernel_args(model: Model, speed_m_s: float, profile: np.ndarray, profile_dx:
     ``hist_stride`` steps.  The active window, the stress window and the blow-up limit come from the model.
     Scalars are cast to float and int here so that every caller hits the same compiled kernel.
     """
-    car, t, cfg = model.car, model.track, model.cfg
-    run = dyn.Run(
-        load_mode=int(load_mode), track_mode=int(track_mode),
-        x_c0=float(model.x_centre0() if x_c0 is None else x_c0), speed=float(speed_m_s),
-        wheel_off=car.wheel_offsets, veh=car.veh,
-        p_const=np.zeros(dyn.N_WHEELS) if p_const is None else np.asarray(p_const, dtype=float),
-        profile=np.ascontiguousarray(profile, dtype=float), prof_x0=float(profile_x0), prof_dx=float(profile_dx),
-        ramp=float(cfg.solver.ramp_length_m if ramp_m is None else ramp_m),
-        active_w=float(cfg.solver.active_window_m), window_m=float(model.window_m), blowup_m=BLOWUP_M,
-        monitored=np.asarray(monitored, dtype=np.int64), hist_stride=int(hist_stride))
-    # Fasteners are numbered along the track, so each slab's are a contiguous range starting here.
-    slab_f_start = np.searchsorted(t.fastener_slab, np.arange(t.n_slabs + 1)).astype(np.int64)
-    track = dyn.Track(
-        tp=model.tp, rail_w2=t.rail_omega2, n_rm=int(t.n_rail_modes), psi_f=t.psi_f, chi_f=t.chi_f,
-        f_slab=t.fastener_slab, f_base=t.fastener_base, slab_w2=t.slab_omega2, base_w2=t.base_omega2,
-        slab_diag=t.slab_scc_diag, c_slab=t.couple_slab, c_base=t.couple_base, c_mat=t.couple_matrix,
-        base_scc=t.base_scc, base_sub=t.base_sub_diag, slab_x0=t.slab_x0, slab_len=float(t.slab_modes.length_m),
-        base_x0=t.base_x0, base_len=float(t.base_modes.length_m), slab_f_start=slab_f_start)
-    return run, track
+    prep = model.prepared(full=False)
+    run = prep_mod.run_args(prep, speed_m_s, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp_m,
+                            track_mode=track_mode, load_mode=load_mode, p_const=p_const, x_c0=x_c0,
+                            monitored=monitored, hist_stride=hist_stride)
+    return run, prep.track_args
 
 
-def _static_configuration(model: Model, x_c: float, profile_x: np.ndarray, profile: np.ndarray, ramp_m: float,
-                          track_mode: int, loads: np.ndarray, with_car: bool):
-    """Track (modal) and vehicle displacements in static equilibrium with the car centre at ``x_c``."""
+def _static_track(model: Model, x_c: float, track_mode: int, loads: np.ndarray):
+    """Track modal displacements in static equilibrium under wheel loads ``loads`` [N] with the car centre at
+    ``x_c`` [m], and the rail displacement under each wheel [m]."""
     car, track, system = model.car, model.track, model.system
     x_w = x_c + car.wheel_offsets
     if track_mode == dyn.TRACK_RIGID_RAIL:
@@ -196,9 +166,7 @@ def _static_configuration(model: Model, x_c: float, profile_x: np.ndarray, profi
         else:
             q = static_solve(system, f)
     wr = track.rail_shape(x_w)[:, :system.n_rail] @ q[:system.n_rail]
-    eta = np.zeros(4) if ramp_m > 0 else np.interp(x_w, profile_x, profile)
-    zv = static_state(car, wr, eta) if with_car else np.zeros(dyn.N_VEH_DOF)
-    return q, zv
+    return q, wr
 
 
 def initial_state(model: Model, profile_x0: float, profile_dx: float, profile: np.ndarray, speed: float,
@@ -207,23 +175,17 @@ def initial_state(model: Model, profile_x0: float, profile_dx: float, profile: n
     """Static equilibrium of car and track at t = 0, moving with the car.
 
     Displacements are the static solution with the car at its start; velocities are those of that
-    solution convected at the train speed, v d(state)/dx (central difference over 1 cm), so that the
-    deflection bowl and the wheels following the profile start without a jolt.
+    solution convected at the train speed, v d(state)/dx (central difference over 1 cm,
+    :func:`vtdaf.model.prepared.convected_start`), so that the deflection bowl and the wheels following the
+    profile start without a jolt.
     """
     loads = p_const if load_mode == dyn.LOAD_CONSTANT else np.full(4, model.car.static_wheel_load)
     with_car = load_mode == dyn.LOAD_VEHICLE
     px = profile_x0 + profile_dx * np.arange(profile.size)
-    xc = model.x_centre0()
-    q, zv = _static_configuration(model, xc, px, profile, ramp_m, track_mode, loads, with_car)
-    h = 0.005
-    q_a, z_a = _static_configuration(model, xc + h, px, profile, ramp_m, track_mode, loads, with_car)
-    q_b, z_b = _static_configuration(model, xc - h, px, profile, ramp_m, track_mode, loads, with_car)
-    dq = speed * (q_a - q_b) / (2 * h)
-    vv = speed * (z_a - z_b) / (2 * h)
-    system, track = model.system, model.track
-    qr, qs, qb = system.split(q, track)
-    vr, vs, vb = system.split(dq, track)
-    return dyn.State(qr, vr, qs, vs, qb, vb, zv, vv)
+    xc, h = model.x_centre0(), START_HALF_STEP_M
+    q3, wr3 = zip(*(_static_track(model, x, track_mode, loads) for x in (xc, xc + h, xc - h)))
+    return prep_mod.convected_start(model.car, q3, wr3, xc, px, profile, ramp_m, speed, with_car,
+                                    model.prepared(full=False).sizes)
 
 
 METHODS = ("explicit", "quasi_static_track")
@@ -246,13 +208,8 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
     ``dt_s`` defaults to ``solver.dt_s`` for the first (``solver.low_speed_explicit_dt_s`` at or below
     ``solver.low_speed_max_kmh`` when it is not 0) and ``solver.low_speed_dt_s`` for the second.
     """
-    cfg = model.cfg
     label = label or f"v={v_kmh:g} km/h"
-    if not np.isfinite(v_kmh) or v_kmh <= 0:
-        raise SimulationError(f"{label}: speed must be > 0 km/h, got {v_kmh!r}")
-    bad = np.flatnonzero(~np.isfinite(profile))
-    if bad.size:
-        raise SimulationError(f"{label}: the irregularity profile is not finite at x = {profile_x0 + bad[0] * profile_dx:g} m")
+    prep_mod.check_inputs(v_kmh, profile, profile_x0, profile_dx, label)
     if method is None:
         method = model.run_method(v_kmh, track_mode, load_mode) if initial is None else "explicit"
     if method not in METHODS:
@@ -263,72 +220,18 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
                                   f"static state only (track_mode TRACK_FULL, load_mode LOAD_VEHICLE, no initial)")
         return run_quasi_static_track(model, v_kmh, profile, profile_dx, profile_x0=profile_x0, dt_s=dt_s,
                                       run_length_m=run_length_m, monitored=monitored, label=label)
-    dt, key = cfg.solver.dt_s if dt_s is None else dt_s, "solver.dt_s"
-    if dt_s is None and v_kmh <= cfg.solver.low_speed_max_kmh and cfg.solver.low_speed_explicit_dt_s > 0:
-        dt, key = cfg.solver.low_speed_explicit_dt_s, "solver.low_speed_explicit_dt_s"
+    cfg = model.cfg
     lim = model.stability(track_mode, load_mode == dyn.LOAD_VEHICLE)
-    if dt > lim.dt_max_s:
-        raise SimulationError(
-            f"{label}: {key} = {dt:g} s is unstable; the limit is {lim.dt_max_s:.4g} s (highest natural "
-            f"frequency {lim.omega_max_rad_s / 2 / np.pi:.0f} Hz in the {lim.governing}, damping ratio "
-            f"{lim.xi_at_max:.3f}, Zhai's method psi = phi = 0.5)")
-    speed = v_kmh * KMH
-    run = cfg.solver.run_length_m if run_length_m is None else run_length_m
-    n_steps = int(round(run / (speed * dt)))
+    dt = prep_mod.time_step(cfg, v_kmh, dt_s, lim, label)
+    n_steps = prep_mod.n_steps_of(cfg, v_kmh, dt, run_length_m)
     ramp = cfg.solver.ramp_length_m
     if p_const is None:
         p_const = np.zeros(4)
     state = initial if initial is not None else initial_state(
-        model, profile_x0, profile_dx, profile, speed, ramp, track_mode, load_mode, p_const)
-    state = dyn.State(*(np.array(a, dtype=float, copy=True) for a in state))
-
-    n_f = model.track.n_dst
-    mon = _monitored(model, monitored, label)
-    stride = _history_stride(model, n_steps)
-    out = dyn.output_arrays(n_f, n_steps // stride, mon.size)
-    args = kernel_args(model, speed, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp, track_mode=track_mode,
-                       load_mode=load_mode, p_const=p_const, monitored=mon, hist_stride=stride)
-
-    t0 = time.perf_counter()
-    status, step = dyn.run_kernel(n_steps, dt, *args, state, out)
-    wall = time.perf_counter() - t0
-    if status != dyn.STATUS_OK:
-        what = "a non-finite value (NaN or infinity)" if status == dyn.STATUS_NONFINITE else \
-            f"a wheel or rail displacement beyond {BLOWUP_M:g} m (the solution blew up)"
-        raise SimulationError(f"{label}: {what} at t = {step * dt:.5f} s (step {step} of {n_steps}); "
-                              f"try a smaller solver.dt_s or check the parameters")
-    return _dynamic_run(model, v_kmh, dt, n_steps, wall, out, mon, lim)
-
-
-def _history_stride(model: Model, n_steps: int) -> int:
-    """Steps between stored history samples: at most ``solver.max_history_samples`` of them."""
-    return max(1, -(-n_steps // model.cfg.solver.max_history_samples))
-
-
-def _dynamic_run(model: Model, v_kmh: float, dt: float, n_steps: int, wall: float, out: dyn.Outputs,
-                 mon: np.ndarray, lim) -> DynamicRun:
-    """The :class:`DynamicRun` of a kernel's outputs; ``out.extremes`` holds the wheel force maximum and minimum,
-    the rail displacement, fastener force, SCC and subgrade stress maxima, in that order."""
-    ext = out.extremes
-    return DynamicRun(
-        v_kmh=v_kmh, dt_s=dt, n_steps=n_steps, wall_s=wall, fastener_x_m=model.track.fastener_x.copy(),
-        peak_front_Pa=out.peak_front, peak_rear_Pa=out.peak_rear, base_disp_max_m=out.max_disp,
-        base_vel_max_m_s=out.max_vel, base_acc_max_m_s2=out.max_acc, wheel_force_max_N=ext[0],
-        wheel_force_min_N=ext[1], rail_disp_max_m=ext[2], fastener_force_max_N=ext[3], scc_stress_max_Pa=ext[4],
-        subgrade_stress_max_Pa=ext[5], monitored=mon, history=out.hist, stability=lim)
-
-
-def _monitored(model: Model, monitored: list[int] | None, label: str) -> np.ndarray:
-    """The monitored fasteners' indices (``solver.monitored_fasteners`` by default; -1: the one nearest mid-run)."""
-    n_f = model.track.n_dst
-    if monitored is None:
-        monitored = list(model.cfg.solver.monitored_fasteners)
-    daf_idx = model.daf_fasteners()
-    mid = int(daf_idx[daf_idx.size // 2]) if daf_idx.size else n_f // 2
-    mon = np.array([mid if i < 0 else i for i in monitored], dtype=np.int64)
-    if np.any(mon >= n_f):
-        raise SimulationError(f"{label}: solver.monitored_fasteners must be < {n_f}, got {monitored}")
-    return mon
+        model, profile_x0, profile_dx, profile, v_kmh * KMH, ramp, track_mode, load_mode, p_const)
+    return prep_mod.integrate(model.prepared(full=False), v_kmh, dt, n_steps, state, profile, profile_dx,
+                              profile_x0=profile_x0, ramp_m=ramp, track_mode=track_mode, load_mode=load_mode,
+                              p_const=p_const, monitored=monitored, lim=lim, label=label)
 
 
 #: Newton tolerance of the quasi-static contact [N]: far below anything a stress peak resolves (1e-9 of a
@@ -358,7 +261,7 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
     run = cfg.solver.run_length_m if run_length_m is None else run_length_m
     n_steps = int(round(run / (speed * dt_s)))
     ramp = cfg.solver.ramp_length_m
-    mon = _monitored(model, monitored, label)
+    mon = prep_mod.monitored_fasteners(model.prepared(full=False), monitored, label)
     state = initial_state(model, profile_x0, profile_dx, profile, speed, ramp)
     zv, vv = state.zv.copy(), state.vv.copy()
     x_c0 = model.x_centre0()
@@ -376,7 +279,7 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
             f"{label}: solver.low_speed_dt_s = {dt_s:g} s is unstable for the car on the quasi-static track; the "
             f"limit is {lim.dt_max_s:.4g} s (highest natural frequency {lim.omega_max_rad_s / 2 / np.pi:.0f} Hz, "
             f"{lim.governing}, damping ratio {lim.xi_at_max:.3f}, Zhai's method psi = phi = 0.5)")
-    stride = _history_stride(model, n_steps)
+    stride = prep_mod.history_stride(cfg, n_steps)
     out = dyn.output_arrays(track.n_dst, n_steps // stride, mon.size)
     args = dyn.LowSpeedRun(
         x_c0=float(x_c0), speed=float(speed), wheel_off=car.wheel_offsets, veh=car.veh,
@@ -391,7 +294,7 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
                 dyn.STATUS_NO_CONVERGENCE: "contact forces that do not converge"}[status]
         raise SimulationError(f"{label}: {what} at t = {step * dt_s:.5f} s (step {step} of {n_steps}) on the "
                               f"quasi-static track; try a smaller solver.low_speed_dt_s or check the parameters")
-    return _dynamic_run(model, v_kmh, dt_s, n_steps, wall, out, mon, lim)
+    return prep_mod.dynamic_run(model.prepared(full=False), v_kmh, dt_s, n_steps, wall, out, mon, lim)
 
 
 @dataclass

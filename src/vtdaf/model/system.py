@@ -20,6 +20,7 @@ from scipy.sparse.linalg import LinearOperator, eigsh
 
 from vtdaf.model.kernels import (N_WHEELS, TRACK_FULL, TRACK_RIGID_RAIL, TRACK_RIGID_SUBSTRUCTURE, VEH_CPZ,
                                  VEH_G_HERTZ, VEH_KPZ, VEH_MW)
+from vtdaf.model.prepared import StabilityLimit, Sizes, split_dofs
 from vtdaf.model.track import TrackModel
 from vtdaf.model.vehicle import HalfCar, hertz_stiffness
 
@@ -44,12 +45,7 @@ class TrackSystem:
 
     def split(self, q: np.ndarray, track: TrackModel):
         """Split a DOF vector into (rail (n_dst,), slabs (n_s, n_sm), bases (n_b, n_bm)) kernel arrays."""
-        nr, ns = self.n_rail, self.n_slab_dof
-        qr = np.zeros(track.n_dst)
-        qr[:nr] = q[:nr]
-        qs = q[nr:nr + ns].reshape(track.n_slabs, -1).copy()
-        qb = q[nr + ns:].reshape(track.n_bases, -1).copy()
-        return qr, qs, qb
+        return split_dofs(q, Sizes(self.n_rail, self.n_slab_dof, track.n_slabs, track.n_bases, track.n_dst))
 
 
 def assemble(track: TrackModel) -> TrackSystem:
@@ -153,14 +149,6 @@ def critical_omega_dt(xi: float) -> float:
     """Largest w dt for which Zhai's method (psi = phi = 1/2) is stable at damping ratio xi (2.0 when xi = 0):
     the one-DOF case of :func:`_zhai_radius_projected`."""
     return _largest_stable_step(lambda h: _zhai_radius_projected(np.ones(1), np.array([[2.0 * xi]]), h), 2.5, 60)
-
-
-@dataclass(frozen=True)
-class StabilityLimit:
-    dt_max_s: float          # largest stable time step
-    omega_max_rad_s: float   # highest natural frequency of the linearised coupled system
-    xi_at_max: float         # its damping ratio
-    governing: str           # which subsystem the mode lives in
 
 
 def _zhai_radius_projected(w2: np.ndarray, c: np.ndarray, dt: float) -> float:

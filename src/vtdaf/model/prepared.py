@@ -1,0 +1,380 @@
+"""A model prepared once per config for its explicit runs, and one run on it.
+
+Everything an explicit run of the car over the whole track needs that depends neither on the speed nor on
+the profile: the kernel's :class:`vtdaf.model.kernels.Track` arrays, the car, the stretch of fasteners that
+gives DAF samples, the stable time step of the coupled system and the track's static states with the car at
+its start.  :meth:`vtdaf.model.simulate.Model.prepared` builds it (the eigen-solution of the stable step and
+three static solves need scipy); :func:`save` writes it as one ``.npz`` file and :func:`load` reads it back
+with numpy alone, so that a job that runs one scenario imports neither scipy nor pandas and repeats none of
+that work (the workflow's ``model`` stage writes ``results/model/prepared.npz`` once per config and every
+``dynamics`` job reads it).
+
+:func:`run` is the explicit run itself, the one that :func:`vtdaf.model.simulate.run_dynamic` makes too:
+the time step chosen and checked, the state at t = 0 convected from the static states, the kernel called,
+its outputs shaped into a :class:`DynamicRun`.  The arrays are stored as they were computed, so a run on a
+loaded model gives the same bytes as a run on the model built in the same process.
+"""
+
+from __future__ import annotations
+
+import io as _io
+import json
+import time
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from vtdaf.model import kernels as dyn
+from vtdaf.model.params import ModelConfig, from_dict
+from vtdaf.model.vehicle import HalfCar, static_state
+
+KMH = 1.0 / 3.6
+BLOWUP_M = 0.1  # a wheel or rail displacement beyond this ends a run [m]
+#: Half the distance over which the static start is differenced to give the start velocities [m].
+START_HALF_STEP_M = 0.005
+#: Version of the .npz layout written by :func:`save`.
+FORMAT_VERSION = 1
+
+
+class SimulationError(RuntimeError):
+    """A run that cannot be carried out or went wrong; the message names the scenario and what happened."""
+
+
+class StabilityLimit(NamedTuple):
+    """Stable time step of Zhai's method for one system (:func:`vtdaf.model.system.stable_time_step`)."""
+
+    dt_max_s: float          # largest stable time step [s]
+    omega_max_rad_s: float   # highest natural frequency of the linearised coupled system [rad/s]
+    xi_at_max: float         # its damping ratio [-]
+    governing: str           # which subsystem the mode lives in
+
+
+@dataclass
+class DynamicRun:
+    """Outputs of one dynamic run (SI units)."""
+
+    v_kmh: float
+    dt_s: float
+    n_steps: int
+    wall_s: float
+    fastener_x_m: np.ndarray
+    peak_front_Pa: np.ndarray
+    peak_rear_Pa: np.ndarray
+    base_disp_max_m: np.ndarray
+    base_vel_max_m_s: np.ndarray
+    base_acc_max_m_s2: np.ndarray
+    wheel_force_max_N: float
+    wheel_force_min_N: float
+    rail_disp_max_m: float
+    fastener_force_max_N: float
+    scc_stress_max_Pa: float
+    subgrade_stress_max_Pa: float
+    monitored: np.ndarray
+    history: np.ndarray  # see kernels.HIST_*; rows = samples
+    stability: object = None
+
+
+def history_columns(monitored: np.ndarray) -> list[tuple[str, str]]:
+    """(name, unit) of every history column; names end in their unit."""
+    cols = [("t_s", "s"), ("x_car_m", "m")]
+    cols += [(f"wheel{j + 1}_force_N", "N") for j in range(4)]
+    cols += [(f"wheel{j + 1}_rail_disp_m", "m") for j in range(4)]
+    for i in monitored:
+        cols += [(f"f{i}_fastener_force_N", "N"), (f"f{i}_scc_stress_Pa", "Pa"),
+                 (f"f{i}_subgrade_stress_Pa", "Pa"), (f"f{i}_base_disp_m", "m"), (f"f{i}_base_vel_m_s", "m/s"),
+                 (f"f{i}_base_acc_m_s2", "m/s^2")]
+    return cols
+
+
+class Sizes(NamedTuple):
+    """How a track DOF vector splits into the kernel's arrays: rail DOFs, slab and base DOFs, slabs, bases
+    and fasteners (the sine transforms' size)."""
+
+    n_rail: int
+    n_slab_dof: int
+    n_slabs: int
+    n_bases: int
+    n_dst: int
+
+
+def split_dofs(q: np.ndarray, sizes: Sizes):
+    """Split a track DOF vector into (rail (n_dst,), slabs (n_s, n_sm), bases (n_b, n_bm)) kernel arrays."""
+    nr, ns = sizes.n_rail, sizes.n_slab_dof
+    qr = np.zeros(sizes.n_dst)
+    qr[:nr] = q[:nr]
+    qs = q[nr:nr + ns].reshape(sizes.n_slabs, -1).copy()
+    qb = q[nr + ns:].reshape(sizes.n_bases, -1).copy()
+    return qr, qs, qb
+
+
+@dataclass
+class Prepared:
+    """A model's speed- and profile-independent parts of an explicit run (see the module docstring).
+
+    ``stability`` is the stable step of the whole track with the car; ``start_q`` (3, n_dof) and ``start_wr``
+    (3, 4) the track's static modal displacements and the rail displacement under each wheel [m] with the
+    static wheel loads on it and the car centre at ``x_c0`` and ``x_c0 ± START_HALF_STEP_M`` (the run's
+    start; they do not depend on the profile).  Both are None where only the kernel arrays were asked for.
+    """
+
+    cfg: ModelConfig
+    car: HalfCar
+    track_args: dyn.Track
+    sizes: Sizes
+    fastener_x: np.ndarray
+    daf_fasteners: np.ndarray
+    x_c0: float
+    window_m: float
+    stability: StabilityLimit | None = None
+    start_q: np.ndarray | None = None
+    start_wr: np.ndarray | None = None
+
+
+# --- one run ---
+
+def run_method(cfg: ModelConfig, v_kmh: float, track_mode: int = dyn.TRACK_FULL,
+               load_mode: int = dyn.LOAD_VEHICLE) -> str:
+    """The method a run at ``v_kmh`` [km/h] uses by the config: ``solver.low_speed_method`` at or below
+    ``solver.low_speed_max_kmh`` for the whole track under the car (the only case the quasi-static track is
+    made for), ``explicit`` otherwise (the only method :func:`run` makes)."""
+    s = cfg.solver
+    if v_kmh <= s.low_speed_max_kmh and track_mode == dyn.TRACK_FULL and load_mode == dyn.LOAD_VEHICLE:
+        return s.low_speed_method
+    return "explicit"
+
+
+def time_step(cfg: ModelConfig, v_kmh: float, dt_s: float | None, lim: StabilityLimit, label: str) -> float:
+    """The explicit run's time step [s]: ``dt_s``, or ``solver.dt_s`` (``solver.low_speed_explicit_dt_s``
+    at or below ``solver.low_speed_max_kmh`` when it is not 0); refused, naming the key, above the stable
+    step ``lim``."""
+    dt, key = cfg.solver.dt_s if dt_s is None else dt_s, "solver.dt_s"
+    if dt_s is None and v_kmh <= cfg.solver.low_speed_max_kmh and cfg.solver.low_speed_explicit_dt_s > 0:
+        dt, key = cfg.solver.low_speed_explicit_dt_s, "solver.low_speed_explicit_dt_s"
+    if dt > lim.dt_max_s:
+        raise SimulationError(
+            f"{label}: {key} = {dt:g} s is unstable; the limit is {lim.dt_max_s:.4g} s (highest natural "
+            f"frequency {lim.omega_max_rad_s / 2 / np.pi:.0f} Hz in the {lim.governing}, damping ratio "
+            f"{lim.xi_at_max:.3f}, Zhai's method psi = phi = 0.5)")
+    return dt
+
+
+def check_inputs(v_kmh: float, profile: np.ndarray, profile_x0: float, profile_dx: float, label: str) -> None:
+    """Refuse a speed that is not > 0 and a profile [m] that is not finite, naming the place."""
+    if not np.isfinite(v_kmh) or v_kmh <= 0:
+        raise SimulationError(f"{label}: speed must be > 0 km/h, got {v_kmh!r}")
+    bad = np.flatnonzero(~np.isfinite(profile))
+    if bad.size:
+        raise SimulationError(f"{label}: the irregularity profile is not finite at x = {profile_x0 + bad[0] * profile_dx:g} m")
+
+
+def convected_start(car: HalfCar, q3: np.ndarray, wr3: np.ndarray, x_c: float, profile_x: np.ndarray,
+                    profile: np.ndarray, ramp_m: float, speed: float, with_car: bool, sizes: Sizes) -> dyn.State:
+    """The state at t = 0 from the static states at x_c, x_c + h and x_c - h (rows of ``q3``, ``wr3``;
+    h = START_HALF_STEP_M): displacements of the first, velocities those of the static solution convected
+    at the train speed ``speed`` [m/s], v d(state)/dx by the central difference, so that the deflection bowl
+    and the wheels following the profile start without a jolt."""
+    h = START_HALF_STEP_M
+    zv3 = []
+    for x, wr in zip((x_c, x_c + h, x_c - h), wr3, strict=True):
+        x_w = x + car.wheel_offsets
+        eta = np.zeros(4) if ramp_m > 0 else np.interp(x_w, profile_x, profile)
+        zv3.append(static_state(car, wr, eta) if with_car else np.zeros(dyn.N_VEH_DOF))
+    q, q_a, q_b = q3
+    dq = speed * (q_a - q_b) / (2 * h)
+    vv = speed * (zv3[1] - zv3[2]) / (2 * h)
+    qr, qs, qb = split_dofs(q, sizes)
+    vr, vs, vb = split_dofs(dq, sizes)
+    return dyn.State(qr, vr, qs, vs, qb, vb, zv3[0], vv)
+
+
+def run_args(prep: Prepared, speed_m_s: float, profile: np.ndarray, profile_dx: float, *, profile_x0: float = 0.0,
+             ramp_m: float | None = None, track_mode: int = dyn.TRACK_FULL, load_mode: int = dyn.LOAD_VEHICLE,
+             p_const: np.ndarray | None = None, x_c0: float | None = None, monitored=(),
+             hist_stride: int = 1) -> dyn.Run:
+    """The kernels' :class:`vtdaf.model.kernels.Run` group (see :func:`vtdaf.model.simulate.kernel_args`).
+    Scalars are cast to float and int here so that every caller hits the same compiled kernel."""
+    car, cfg = prep.car, prep.cfg
+    return dyn.Run(
+        load_mode=int(load_mode), track_mode=int(track_mode),
+        x_c0=float(prep.x_c0 if x_c0 is None else x_c0), speed=float(speed_m_s),
+        wheel_off=car.wheel_offsets, veh=car.veh,
+        p_const=np.zeros(dyn.N_WHEELS) if p_const is None else np.asarray(p_const, dtype=float),
+        profile=np.ascontiguousarray(profile, dtype=float), prof_x0=float(profile_x0), prof_dx=float(profile_dx),
+        ramp=float(cfg.solver.ramp_length_m if ramp_m is None else ramp_m),
+        active_w=float(cfg.solver.active_window_m), window_m=float(prep.window_m), blowup_m=BLOWUP_M,
+        monitored=np.asarray(monitored, dtype=np.int64), hist_stride=int(hist_stride))
+
+
+def monitored_fasteners(prep: Prepared, monitored: list[int] | None, label: str) -> np.ndarray:
+    """The monitored fasteners' indices (``solver.monitored_fasteners`` by default; -1: the one nearest mid-run)."""
+    n_f = prep.sizes.n_dst
+    if monitored is None:
+        monitored = list(prep.cfg.solver.monitored_fasteners)
+    daf_idx = prep.daf_fasteners
+    mid = int(daf_idx[daf_idx.size // 2]) if daf_idx.size else n_f // 2
+    mon = np.array([mid if i < 0 else i for i in monitored], dtype=np.int64)
+    if np.any(mon >= n_f):
+        raise SimulationError(f"{label}: solver.monitored_fasteners must be < {n_f}, got {monitored}")
+    return mon
+
+
+def history_stride(cfg: ModelConfig, n_steps: int) -> int:
+    """Steps between stored history samples: at most ``solver.max_history_samples`` of them."""
+    return max(1, -(-n_steps // cfg.solver.max_history_samples))
+
+
+def dynamic_run(prep: Prepared, v_kmh: float, dt: float, n_steps: int, wall: float, out: dyn.Outputs,
+                mon: np.ndarray, lim) -> DynamicRun:
+    """The :class:`DynamicRun` of a kernel's outputs; ``out.extremes`` holds the wheel force maximum and minimum,
+    the rail displacement, fastener force, SCC and subgrade stress maxima, in that order."""
+    ext = out.extremes
+    return DynamicRun(
+        v_kmh=v_kmh, dt_s=dt, n_steps=n_steps, wall_s=wall, fastener_x_m=prep.fastener_x.copy(),
+        peak_front_Pa=out.peak_front, peak_rear_Pa=out.peak_rear, base_disp_max_m=out.max_disp,
+        base_vel_max_m_s=out.max_vel, base_acc_max_m_s2=out.max_acc, wheel_force_max_N=ext[0],
+        wheel_force_min_N=ext[1], rail_disp_max_m=ext[2], fastener_force_max_N=ext[3], scc_stress_max_Pa=ext[4],
+        subgrade_stress_max_Pa=ext[5], monitored=mon, history=out.hist, stability=lim)
+
+
+def integrate(prep: Prepared, v_kmh: float, dt: float, n_steps: int, state: dyn.State, profile: np.ndarray,
+              profile_dx: float, *, profile_x0: float, ramp_m: float, track_mode: int, load_mode: int,
+              p_const: np.ndarray, monitored: list[int] | None, lim, label: str) -> DynamicRun:
+    """Call the explicit kernel for ``n_steps`` steps of ``dt`` [s] from ``state`` (copied) and shape its
+    outputs; a non-finite value or a runaway is raised as :class:`SimulationError` with the time it happened."""
+    state = dyn.State(*(np.array(a, dtype=float, copy=True) for a in state))
+    mon = monitored_fasteners(prep, monitored, label)
+    stride = history_stride(prep.cfg, n_steps)
+    out = dyn.output_arrays(prep.sizes.n_dst, n_steps // stride, mon.size)
+    run = run_args(prep, v_kmh * KMH, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp_m,
+                   track_mode=track_mode, load_mode=load_mode, p_const=p_const, monitored=mon, hist_stride=stride)
+    t0 = time.perf_counter()
+    status, step = dyn.run_kernel(n_steps, dt, run, prep.track_args, state, out)
+    wall = time.perf_counter() - t0
+    if status != dyn.STATUS_OK:
+        what = "a non-finite value (NaN or infinity)" if status == dyn.STATUS_NONFINITE else \
+            f"a wheel or rail displacement beyond {BLOWUP_M:g} m (the solution blew up)"
+        raise SimulationError(f"{label}: {what} at t = {step * dt:.5f} s (step {step} of {n_steps}); "
+                              f"try a smaller solver.dt_s or check the parameters")
+    return dynamic_run(prep, v_kmh, dt, n_steps, wall, out, mon, lim)
+
+
+def n_steps_of(cfg: ModelConfig, v_kmh: float, dt: float, run_length_m: float | None = None) -> int:
+    """Steps of ``dt`` [s] over the run length (``solver.run_length_m`` by default) at ``v_kmh`` [km/h]."""
+    run = cfg.solver.run_length_m if run_length_m is None else run_length_m
+    return int(round(run / (v_kmh * KMH * dt)))
+
+
+def run(prep: Prepared, v_kmh: float, profile: np.ndarray, profile_dx: float, *, profile_x0: float = 0.0,
+        monitored: list[int] | None = None, label: str = "") -> DynamicRun:
+    """The explicit run of the car over the whole track at ``v_kmh`` [km/h] on ``profile`` [m] (sampled every
+    ``profile_dx`` [m] from ``profile_x0``), from its static start, as
+    :func:`vtdaf.model.simulate.run_dynamic` makes it with the config's explicit method (bit for bit)."""
+    if prep.stability is None or prep.start_q is None:
+        raise ValueError("this prepared model holds the kernel arrays only (no stable step, no static start)")
+    label = label or f"v={v_kmh:g} km/h"
+    check_inputs(v_kmh, profile, profile_x0, profile_dx, label)
+    cfg = prep.cfg
+    dt = time_step(cfg, v_kmh, None, prep.stability, label)
+    n_steps = n_steps_of(cfg, v_kmh, dt)
+    ramp = cfg.solver.ramp_length_m
+    px = profile_x0 + profile_dx * np.arange(profile.size)
+    state = convected_start(prep.car, prep.start_q, prep.start_wr, prep.x_c0, px, profile, ramp, v_kmh * KMH,
+                            True, prep.sizes)
+    return integrate(prep, v_kmh, dt, n_steps, state, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp,
+                     track_mode=dyn.TRACK_FULL, load_mode=dyn.LOAD_VEHICLE, p_const=np.zeros(4),
+                     monitored=monitored, lim=prep.stability, label=label)
+
+
+# --- the run's tables, as columns (pandas-free; vtdaf.model.scenario makes DataFrames of them) -------------
+
+PEAKS_UNITS = {"v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "x_m": "m", "in_daf_stretch": "-",
+               "peak_front_Pa": "Pa", "peak_rear_Pa": "Pa", "base_disp_max_m": "m", "base_vel_max_m_s": "m/s",
+               "base_acc_max_m_s2": "m/s^2"}
+
+
+def scenario_keys(n: int, v_kmh: float, lam: float, seed: int) -> dict[str, np.ndarray]:
+    """The key columns ``v_kmh`` [km/h], ``lam`` [-], ``seed`` [-] of a scenario's table of ``n`` rows."""
+    return {"v_kmh": np.full(n, float(v_kmh)), "lam": np.full(n, float(lam)),
+            "seed": np.full(n, int(seed), dtype=np.int64)}
+
+
+def peaks_columns(run: DynamicRun, daf_fasteners: np.ndarray, v_kmh: float, lam: float, seed: int) -> dict:
+    """Per-fastener peaks of a run (every fastener; -inf where the car never came near), units
+    :data:`PEAKS_UNITS`; ``in_daf_stretch`` marks ``daf_fasteners``."""
+    n = run.fastener_x_m.size
+    return {**scenario_keys(n, v_kmh, lam, seed), "fastener": np.arange(n, dtype=np.int64),
+            "x_m": run.fastener_x_m, "in_daf_stretch": np.isin(np.arange(n), daf_fasteners),
+            "peak_front_Pa": run.peak_front_Pa, "peak_rear_Pa": run.peak_rear_Pa,
+            "base_disp_max_m": run.base_disp_max_m, "base_vel_max_m_s": run.base_vel_max_m_s,
+            "base_acc_max_m_s2": run.base_acc_max_m_s2}
+
+
+def history_table_columns(run: DynamicRun, v_kmh: float, lam: float, seed: int) -> tuple[dict, dict]:
+    """Monitored time histories of a run, one row per stored time (:func:`history_columns`), with the
+    scenario's keys first; returns (columns, units)."""
+    cols = history_columns(run.monitored)
+    hist = run.history[~np.isnan(run.history[:, 0])]
+    columns = {**scenario_keys(hist.shape[0], v_kmh, lam, seed),
+               **{name: hist[:, k] for k, (name, _) in enumerate(cols)}}
+    units = {"v_kmh": "km/h", "lam": "-", "seed": "-", **dict(cols)}
+    return columns, units
+
+
+# --- the file ------------------------------------------------------------------------------------------
+
+def save(prep: Prepared, path) -> None:
+    """Write ``prep`` (with its stable step and static start) as one ``.npz`` file at ``path`` (atomically:
+    :func:`vtdaf.io.atomic_write`).  The config goes in as JSON with its hash, so :func:`load` can refuse a
+    file made for another config."""
+    from vtdaf.io import atomic_write  # pandas: the job that writes the model has it loaded anyway
+
+    if prep.stability is None or prep.start_q is None:
+        raise ValueError("save: the prepared model needs its stable step and static start")
+    meta = {"format_version": FORMAT_VERSION, "config": prep.cfg.to_dict(), "config_hash": prep.cfg.config_hash(),
+            "x_c0": prep.x_c0, "window_m": prep.window_m, "sizes": list(prep.sizes),
+            "static_wheel_load": prep.car.static_wheel_load, "stability": list(prep.stability)}
+    arrays = {f"track_{k}": np.asarray(v) for k, v in prep.track_args._asdict().items()}
+    arrays.update(car_veh=prep.car.veh, car_wheel_offsets=prep.car.wheel_offsets, fastener_x=prep.fastener_x,
+                  daf_fasteners=prep.daf_fasteners, start_q=prep.start_q, start_wr=prep.start_wr,
+                  meta=np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8))
+
+    def write(tmp):
+        buf = _io.BytesIO()
+        np.savez(buf, **arrays)
+        with open(tmp, "wb") as fh:
+            fh.write(buf.getvalue())
+
+    atomic_write(path, write)
+
+
+def load(path, cfg: ModelConfig | None = None) -> Prepared:
+    """Read a prepared model written by :func:`save`.  With ``cfg``, the file must have been made for it
+    (same config hash), else :class:`SimulationError` names both hashes."""
+    with np.load(path, allow_pickle=False) as z:
+        meta = json.loads(z["meta"].tobytes())
+        if meta.get("format_version") != FORMAT_VERSION:
+            raise SimulationError(f"{path}: prepared-model format {meta.get('format_version')!r}, this vtdaf "
+                                  f"reads {FORMAT_VERSION}; rebuild it (the workflow's model stage)")
+        if cfg is not None and meta["config_hash"] != cfg.config_hash():
+            raise SimulationError(f"{path} was prepared for config {meta['config_hash']}, not for this config "
+                                  f"({cfg.config_hash()}); rebuild it (the workflow's model stage)")
+        fields = {}
+        # np.load hands out read-only views of the archive's buffer; numba compiles read-only arrays as a type
+        # of their own, so every array is copied into the writable arrays the other callers pass.
+        def arr(key):
+            return np.array(z[key])
+
+        for name in dyn.Track._fields:
+            a = arr(f"track_{name}")
+            if a.ndim == 0:  # the scalars, saved as 0-d arrays: back to the Python int or float the kernel is compiled for
+                a = int(a) if np.issubdtype(a.dtype, np.integer) else float(a)
+            fields[name] = a
+        car = HalfCar(veh=arr("car_veh"), wheel_offsets=arr("car_wheel_offsets"),
+                      static_wheel_load=float(meta["static_wheel_load"]))
+        st = meta["stability"]
+        return Prepared(cfg=cfg if cfg is not None else from_dict(meta["config"]), car=car,
+                        track_args=dyn.Track(**fields), sizes=Sizes(*meta["sizes"]), fastener_x=arr("fastener_x"),
+                        daf_fasteners=arr("daf_fasteners"), x_c0=float(meta["x_c0"]), window_m=float(meta["window_m"]),
+                        stability=StabilityLimit(float(st[0]), float(st[1]), float(st[2]), str(st[3])),
+                        start_q=arr("start_q"), start_wr=arr("start_wr"))

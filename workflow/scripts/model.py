@@ -1,0 +1,15 @@
+"""Stage 1b: the model prepared once per config (vtdaf.model.prepared): the kernel's track arrays, the stable
+time step and the static start, for every dynamics job to load instead of building and checking the track."""
+from vtdaf import workflow_support as ws
+
+cfg = ws.start_script(snakemake)
+import sys
+
+from vtdaf.model import prepared
+from vtdaf.model.simulate import build_model
+
+prep = build_model(cfg).prepared()
+prepared.save(prep, snakemake.output.model)
+lim = prep.stability
+print(f"prepared model {cfg.config_hash()}: stable step {lim.dt_max_s:.4g} s ({lim.governing}, "
+      f"{lim.omega_max_rad_s / 6.283185307179586:.0f} Hz)", file=sys.stderr)
