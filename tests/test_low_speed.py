@@ -15,7 +15,9 @@ from vtdaf.model.simulate import (SimulationError, build_model, quasi_static_ref
                                   run_quasi_static_track)
 from vtdaf.model.system import rail_load_vector, static_solve, stress_influence_lines
 
-SHORT = {"track": {"n_slabs": 9}, "solver": {"start_offset_m": 20.5, "run_length_m": 30.0}}
+# The explicit 5 km/h reference at solver.dt_s = 1e-4 s (low_speed_explicit_dt_s 0; the default is 1.7e-4 s).
+SHORT = {"track": {"n_slabs": 9}, "solver": {"start_offset_m": 20.5, "run_length_m": 30.0,
+                                             "low_speed_explicit_dt_s": 0.0}}
 
 
 @pytest.fixture(scope="module")
@@ -126,6 +128,7 @@ def test_explicit_at_the_longer_step_matches_the_reference(model, rough):
     longer = build_model(cfg)
     run = run_dynamic(longer, 5.0, eta, 0.025)
     assert run.dt_s == 1.7e-4 and run_dynamic(longer, 50.0, eta, 0.025, run_length_m=0.5).dt_s == 1e-4
+    assert explicit.dt_s == 1e-4 and from_dict({}).solver.low_speed_explicit_dt_s == 1.7e-4  # the default
     ref = quasi_static_reference(model)
     assert np.max(np.abs(daf(model, run, ref) - daf(model, explicit, ref))) < 1e-5
 

@@ -59,8 +59,9 @@ def test_dry_run_of_the_paper_grid_lists_all_132_runs(tmp_path):
     assert "results/runs/v400_lam0.632_s0.parquet" in out and "results/runs/v5_lam0_s0.parquet" in out
     r = snakemake("--directory", str(tmp_path), "-n", "--quiet", "rules")
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", r.stdout + r.stderr, flags=re.M))
-    # one job per irregularity sample runs its 11 speeds; the quasi-static reference is computed once
-    assert counts["dynamics"] == "11" and counts["dynamics_monitored"] == "1"
+    # one dynamics job per scenario (11 of them with histories) on the model prepared once; one DAF and one
+    # fit job per irregularity sample; the quasi-static reference is computed once
+    assert counts["dynamics"] == "121" and counts["dynamics_monitored"] == "11" and counts["model"] == "1"
     assert counts["daf"] == "12" and counts["fit"] == "12"
     assert counts["irregularity"] == "12" and counts["reference"] == "1"
 
@@ -81,7 +82,7 @@ def test_run_5kmh_reference_reuses_the_grid_runs(tmp_path):
                   "daf={'reference': 'run_5kmh'}")
     assert r.returncode == 0, r.stderr
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", r.stdout + r.stderr, flags=re.M))
-    assert counts["dynamics"] == "11" and counts["dynamics_monitored"] == "1" and "reference" not in counts
+    assert counts["dynamics"] == "121" and counts["dynamics_monitored"] == "11" and "reference" not in counts
 
 
 def test_model_schema_is_generated_from_spec():
@@ -248,11 +249,16 @@ def test_report_and_rerun_of_one_scenario(small_runs, tmp_path):
     r = snakemake("--directory", str(d), "--configfile", str(SMALL), "--report", "results/report.html")
     assert r.returncode == 0, r.stderr[-3000:]
     assert (d / "results/report.html").stat().st_size > 10_000
-    target = "results/runs/v400_lam0.632_s0.parquet"
-    before = (d / target).read_bytes()
-    r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-j1", "--forcerun", "dynamics", target)
-    assert r.returncode == 0, r.stderr[-3000:]
-    assert (d / target).read_bytes() == before
+    # one scenario's file reruns that scenario alone (README): a monitored one (its history rewritten too)
+    # and one of rule dynamics, each one job of the prepared model's run
+    for target, rule in (("results/runs/v400_lam0.632_s0.parquet", "dynamics_monitored"),
+                         ("results/runs/v200_lam0.99_s0.parquet", "dynamics")):
+        before = (d / target).read_bytes()
+        r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-j1", "-f", target)
+        assert r.returncode == 0, r.stderr[-3000:]
+        assert (d / target).read_bytes() == before
+        log = r.stdout + r.stderr
+        assert re.findall(r"^(?:local)?rule (\w+):$", log, flags=re.M) == [rule] and "1 of 1 steps" in log
     r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-n", "results/runs/v400.0_lam0.632_s0.parquet")
     assert r.returncode != 0  # the non-canonical spelling names no file
 
@@ -260,8 +266,7 @@ def test_report_and_rerun_of_one_scenario(small_runs, tmp_path):
 def test_package_sources_are_inputs_of_the_rules_that_import_them(small_runs):
     """A script rule reruns only when its script changes, unless the vtdaf sources it imports are inputs."""
     d = small_runs["1"]
-    r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-n", "--forcerun", "dynamics",
-                  "results/runs/v400_lam0.632_s0.parquet")
+    r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-n", "-f", "results/runs/v400_lam0.99_s0.parquet")
     assert r.returncode == 0, r.stderr[-3000:]
     lines = (r.stdout + r.stderr).splitlines()
     start = next(k for k, ln in enumerate(lines) if ln.startswith("rule dynamics:"))

@@ -39,16 +39,11 @@ default-resources:
   runtime: 5
 
 set-resources:
-  # One irregularity sample's dynamic runs (11 speeds of the paper's track): 387 MB peak RSS, 38-71 s wall
-  # (14-34 s CPU) on the paper's grid.
-  dynamics:
-    mem_mb: 1000
-    runtime: 10
-  # The same runs keeping their monitored histories (output.histories = needed: the figure sample).
-  dynamics_monitored:
-    mem_mb: 1000
-    runtime: 10
-  # The exact quasi-static solve: 327 MB, 1.7 s.
+  # One scenario's dynamic run on the prepared model (no scipy solvers, no pandas): at most ~340 MB peak RSS,
+  # 1-2 s wall, the 5 km/h runs ~15-25 s, on the paper's grid; the defaults above cover it.
+  # The model stage (track build, stable step, static start) and the exact quasi-static solve: <= 330 MB, 2 s.
+  model:
+    mem_mb: 800
   reference:
     mem_mb: 800
   # Fig. 5 draws the full history of the longitudinal run: 608 MB, 8 s.
@@ -70,6 +65,7 @@ set-resources:
 
 # Every rule is single-threaded (numba kernels without prange; mean load of a dynamics job <= 1 core).
 set-threads:
+  model: 1
   irregularity: 1
   dynamics: 1
   dynamics_monitored: 1
@@ -81,10 +77,14 @@ set-threads:
 # A cluster job costs its queueing, the Snakemake start-up inside the job (parsing the workflow and
 # importing vtdaf twice, in the sbatch and the srun step: about 4 s) and a status poll to be seen as done
 # (up to 20 s here; docs/benchmarks.md), more than most jobs here run; inside a group each job still pays
-# 1.5-2 s of srun and Snakemake start.  So the jobs of one irregularity sample (irregularity -> dynamics -> daf -> fit) form
-# one group, and `group-components` puts several samples into one cluster job.  The reference σ0 stays
-# outside: every sample's daf needs it, so grouping it would join all samples into one component.
+# 1.5-2 s of srun and Snakemake start.  So the jobs of one irregularity sample (irregularity -> its 11
+# scenarios' dynamics -> daf -> fit) form one group, and `group-components` puts several samples into one
+# cluster job.  The prepared model and the reference σ0 stay outside: every sample's dynamics and daf need
+# them, so grouping them with a sample would join all samples into one component; the two are one cluster
+# job of their own (group prep).
 groups:
+  model: prep
+  reference: prep
   irregularity: sim
   dynamics: sim
   dynamics_monitored: sim
@@ -120,8 +120,10 @@ groups:
   diagnosis: study
 
 group-components:
-  # 3 samples a cluster job: the paper's 12 λ run as 4 jobs of about 2-3 min each (the plugin runs the
-  # 12 jobs of a group one after another).
+  # the model and the reference: two components, one cluster job
+  prep: 2
+  # 3 samples a cluster job: the paper's 12 λ run as 4 jobs of about 3-4 min each (the plugin runs the
+  # 42 jobs of a group one after another, each paying 1.5-2 s of srun and Snakemake start).
   sim: 3
   # 175 sensitivity runs of 8 s (a few of 52 s): 25 to a job, 7 jobs of about 4-5 min.
   sens: 25

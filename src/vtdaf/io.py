@@ -87,8 +87,39 @@ def write_columns(columns: dict, path: str | Path, *, kind: str, units: dict[str
     missing = [c for c in columns if c not in units]
     if missing:
         raise TableError(f"{kind}: no unit given for column(s) {', '.join(map(str, missing))}")
-    return _write_arrow(pa.table(columns), path, kind=kind, units=units, config_hash=config_hash, config=config,
+    table = pa.Table.from_arrays([_arrow_array(np.asarray(a)) for a in columns.values()], names=list(columns))
+    return _write_arrow(table, path, kind=kind, units=units, config_hash=config_hash, config=config,
                         scenario=scenario, extra=extra)
+
+
+# pyarrow's own numpy conversions (pa.array, Array.to_numpy) import pandas to check for its types; the lean
+# jobs wrap and unwrap the buffers of plain numeric and boolean columns (no nulls) themselves.
+
+def _arrow_array(a: np.ndarray) -> pa.Array:
+    """A 1-d numeric or boolean numpy array as an Arrow array over the same values (no nulls)."""
+    a = np.ascontiguousarray(a)
+    if a.ndim != 1 or a.dtype.kind not in "biuf":
+        raise TableError(f"write_columns takes 1-d numeric or boolean columns, got {a.dtype} of shape {a.shape}")
+    if a.dtype == np.bool_:
+        return pa.Array.from_buffers(pa.bool_(), a.size, [None, pa.py_buffer(np.packbits(a, bitorder="little"))])
+    return pa.Array.from_buffers(pa.from_numpy_dtype(a.dtype), a.size, [None, pa.py_buffer(a)])
+
+
+def _numpy_column(column: pa.ChunkedArray, name: str, path) -> np.ndarray:
+    """A numeric or boolean Arrow column without nulls as a new (writable) numpy array."""
+    t = column.type
+    if not (pa.types.is_integer(t) or pa.types.is_floating(t) or pa.types.is_boolean(t)) or column.null_count:
+        raise TableError(f"{path}: column {name!r} is {t} with {column.null_count} nulls; read_columns "
+                         f"reads numeric and boolean columns without nulls")
+    if pa.types.is_boolean(t):
+        dtype = np.dtype(bool)
+        parts = [np.unpackbits(np.frombuffer(ch.buffers()[1], dtype=np.uint8), count=ch.offset + len(ch),
+                               bitorder="little")[ch.offset:].astype(bool) for ch in column.chunks]
+    else:
+        dtype = np.dtype(t.to_pandas_dtype())
+        parts = [np.frombuffer(ch.buffers()[1], dtype=dtype, count=len(ch), offset=ch.offset * dtype.itemsize)
+                 for ch in column.chunks]
+    return np.concatenate(parts) if parts else np.empty(0, dtype)
 
 
 def _write_arrow(table: pa.Table, path, *, kind, units, config_hash, config, scenario, extra) -> Path:
@@ -136,9 +167,10 @@ def read_columns(path: str | Path, columns: list[str], kind: str | None = None) 
     """The named columns of a vtdaf table as (writable) numpy arrays, without pandas; with ``kind``, check that
     the file is of that kind."""
     _check_kind(path, kind)
-    table = pq.read_table(path, columns=columns)
-    # pyarrow's arrays are read-only views; numba would compile a kernel of its own for those
-    return [np.array(table.column(c).to_numpy()) for c in columns]
+    with pq.ParquetFile(path) as f:
+        table = f.read(columns=columns, use_pandas_metadata=False)
+    # copies, not pyarrow's read-only views: numba would compile a kernel of its own for read-only arrays
+    return [_numpy_column(table.column(c), c, path) for c in columns]
 
 
 def _check_kind(path, kind: str | None) -> None:

@@ -5,7 +5,7 @@
 # The model stage builds the track and checks its stable step once, and writes what every run needs
 # (vtdaf.model.prepared, results/model/prepared.npz); a dynamics job loads it, runs its scenario and imports
 # neither scipy nor pandas.  Rerunning one scenario's file reruns that scenario alone:
-#   snakemake -j1 --forcerun dynamics results/runs/v400_lam0.632_s0.parquet
+#   snakemake -j1 -f results/runs/v400_lam0.632_s0.parquet
 #
 # Monitored time histories (results/histories/) are written where something reads them: with
 # output.histories = needed (the default) by the runs of the samples in HISTORY_SAMPLES (rule

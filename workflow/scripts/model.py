@@ -1,5 +1,7 @@
 """Stage 1b: the model prepared once per config (vtdaf.model.prepared): the kernel's track arrays, the stable
-time step and the static start, for every dynamics job to load instead of building and checking the track."""
+time step and the static start, for every dynamics job to load instead of building and checking the track;
+and the explicit kernel compiled here once into numba's cache (a fresh clone's first dynamics jobs would each
+compile it, two at a time on two cores)."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
@@ -9,7 +11,9 @@ from vtdaf.model import prepared
 from vtdaf.model.simulate import build_model
 
 prep = build_model(cfg).prepared()
+warm_s = prepared.warm_up(prep)
 prepared.save(prep, snakemake.output.model)
 lim = prep.stability
 print(f"prepared model {cfg.config_hash()}: stable step {lim.dt_max_s:.4g} s ({lim.governing}, "
-      f"{lim.omega_max_rad_s / 6.283185307179586:.0f} Hz)", file=sys.stderr)
+      f"{lim.omega_max_rad_s / 6.283185307179586:.0f} Hz); kernel compiled or loaded in {warm_s:.1f} s",
+      file=sys.stderr)

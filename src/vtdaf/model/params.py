@@ -236,8 +236,9 @@ SPEC: dict[str, dict[str, Param]] = {
                                "(solver.low_speed_method = quasi_static_track), chosen for accuracy"),
         # The explicit kernel's stable step (1.80e-4 s on the paper's track) is set by the rail's highest modes
         # and the wheel on its Hertz spring, not by the speed; solver.dt_s = 1e-4 s is for the high speeds'
-        # short-wave excitation.  At 5 km/h 1.7e-4 s changes the DAF by <= 4e-6 (the paper grid).
-        "low_speed_explicit_dt_s": _nonneg(0.0, "s", "Time step of the explicit runs at or below "
+        # short-wave excitation.  At 5 km/h 1.7e-4 s changes the DAF by <= 4e-6 against 1e-4 s over the paper
+        # grid (docs/benchmarks.md) and saves 40 % of the grid's time steps; not in the paper, which gives no step.
+        "low_speed_explicit_dt_s": _nonneg(1.7e-4, "s", "Time step of the explicit runs at or below "
                                            "solver.low_speed_max_kmh; 0: solver.dt_s (the reference)"),
     },
     "daf": {

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import io as _io
 import json
+import math
 import time
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -159,6 +160,14 @@ def time_step(cfg: ModelConfig, v_kmh: float, dt_s: float | None, lim: Stability
     return dt
 
 
+def check_time_steps(cfg: ModelConfig, lim: StabilityLimit) -> None:
+    """Refuse, before any run, a ``solver.dt_s`` or (where the explicit method runs the low speeds)
+    ``solver.low_speed_explicit_dt_s`` above the stable step ``lim`` of the whole track with the car."""
+    time_step(cfg, math.inf, None, lim, "config")
+    if cfg.solver.low_speed_method == "explicit":
+        time_step(cfg, cfg.solver.low_speed_max_kmh, None, lim, "config")
+
+
 def check_inputs(v_kmh: float, profile: np.ndarray, profile_x0: float, profile_dx: float, label: str) -> None:
     """Refuse a speed that is not > 0 and a profile [m] that is not finite, naming the place."""
     if not np.isfinite(v_kmh) or v_kmh <= 0:
@@ -284,6 +293,20 @@ def run(prep: Prepared, v_kmh: float, profile: np.ndarray, profile_dx: float, *,
     return integrate(prep, v_kmh, dt, n_steps, state, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp,
                      track_mode=dyn.TRACK_FULL, load_mode=dyn.LOAD_VEHICLE, p_const=np.zeros(4),
                      monitored=monitored, lim=prep.stability, label=label)
+
+
+def warm_up(prep: Prepared) -> float:
+    """One step of :func:`run`'s kernel on a flat rail: compiles the kernel for exactly the argument types of
+    :func:`run` into numba's on-disk cache (or loads it from there), so that the runs that follow, in this
+    process or in the workflow's dynamics jobs, find it compiled.  Returns the wall time [s]."""
+    t0 = time.perf_counter()
+    flat = np.zeros(8)
+    px = np.arange(flat.size) * 1e3
+    state = convected_start(prep.car, prep.start_q, prep.start_wr, prep.x_c0, px, flat, 0.0, 1.0, True, prep.sizes)
+    integrate(prep, 3.6, prep.cfg.solver.dt_s, 1, state, flat, 1e3, profile_x0=0.0, ramp_m=0.0,
+              track_mode=dyn.TRACK_FULL, load_mode=dyn.LOAD_VEHICLE, p_const=np.zeros(4), monitored=None,
+              lim=prep.stability, label="warm-up")
+    return time.perf_counter() - t0
 
 
 # --- the run's tables, as columns (pandas-free; vtdaf.model.scenario makes DataFrames of them) -------------

@@ -89,6 +89,7 @@ class Model:
                 xc, h = self.x_centre0(), START_HALF_STEP_M
                 loads = np.full(4, self.car.static_wheel_load)
                 q3, wr3 = zip(*(_static_track(self, x, dyn.TRACK_FULL, loads) for x in (xc, xc + h, xc - h)))
+                prep_mod.check_time_steps(self.cfg, self.stability())
                 self._low_speed[key] = Prepared(**{**base.__dict__, "stability": self.stability(),
                                                    "start_q": np.array(q3), "start_wr": np.array(wr3)})
             else:

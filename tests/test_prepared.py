@@ -1,0 +1,148 @@
+"""The prepared model (vtdaf.model.prepared, the workflow's model stage): written once, loaded by every
+dynamics job; a run on the loaded file is the run of the model built in the process, bit for bit, and the
+job that makes it imports neither scipy's solvers nor pandas.
+
+Short track: 9 slabs (51.03 m), leading wheelset from 20.5 m, 30 m run.
+"""
+
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vtdaf import io
+from vtdaf import workflow_support as ws
+from vtdaf.model import prepared
+from vtdaf.model.params import from_dict
+from vtdaf.model.scenario import history_table, irregularity, peaks_table
+from vtdaf.model.simulate import SimulationError, build_model, run_dynamic
+
+SHORT = {"track": {"n_slabs": 9}, "solver": {"start_offset_m": 20.5, "run_length_m": 30.0}}
+
+
+@pytest.fixture(scope="module")
+def model():
+    return build_model(from_dict(SHORT))
+
+
+@pytest.fixture(scope="module")
+def saved(model, tmp_path_factory):
+    path = tmp_path_factory.mktemp("prepared") / "prepared.npz"
+    prepared.save(model.prepared(), path)
+    return path
+
+
+def _same_run(a, b):
+    """Every output array and scalar of two DynamicRuns equal (NaN where NaN), the wall time aside."""
+    return [k for k, v in a.__dict__.items()
+            if k not in ("wall_s", "stability") and not np.array_equal(v, b.__dict__[k], equal_nan=True)]
+
+
+@pytest.mark.parametrize("v_kmh, lam, monitored", [(400.0, 0.632, None), (150.0, 0.99, [30, 40]), (5.0, 0.99, None)])
+def test_a_run_on_the_loaded_file_is_the_built_models_run(model, saved, v_kmh, lam, monitored):
+    _, eta = irregularity(model.cfg, model.track.length_m, lam, 0)
+    loaded = prepared.load(saved, model.cfg)
+    a = run_dynamic(model, v_kmh, eta, 0.025, monitored=monitored)
+    b = prepared.run(loaded, v_kmh, eta, 0.025, monitored=monitored)
+    assert not _same_run(a, b)
+    assert a.n_steps == b.n_steps > 0 and b.stability == model.stability()
+    # 5 km/h takes the low-speed explicit step (1.7e-4 s by default), the others solver.dt_s
+    assert b.dt_s == (1.7e-4 if v_kmh <= 5.0 else 1e-4)
+
+
+def test_the_file_keeps_every_array_and_refuses_another_config(model, saved):
+    p = model.prepared()
+    q = prepared.load(saved)
+    assert q.cfg.config_hash() == model.cfg.config_hash()
+    for name in p.track_args._fields:
+        a, b = getattr(p.track_args, name), getattr(q.track_args, name)
+        assert type(a) is type(b) and np.array_equal(a, b), name
+        if isinstance(b, np.ndarray):
+            assert b.flags.writeable and b.flags.c_contiguous and b.dtype == np.asarray(a).dtype, name
+    assert np.array_equal(p.start_q, q.start_q) and np.array_equal(p.start_wr, q.start_wr)
+    assert q.sizes == p.sizes and q.x_c0 == p.x_c0 and q.window_m == p.window_m
+    other = from_dict({**SHORT, "subgrade": {"stiffness_N_m2": 1.0e8}})
+    with pytest.raises(SimulationError, match=f"prepared for config {model.cfg.config_hash()}, not for this "
+                                              f"config \\({other.config_hash()}\\)"):
+        prepared.load(saved, other)
+
+
+def test_the_start_is_the_static_equilibrium_of_the_built_model(model):
+    """The stored static start reproduces simulate.initial_state, and at rest the wheels carry their static
+    loads: the convected velocities vanish at zero speed."""
+    from vtdaf.model.simulate import initial_state
+
+    _, eta = irregularity(model.cfg, model.track.length_m, 0.632, 0)
+    p = model.prepared()
+    px = 0.025 * np.arange(eta.size)
+    for speed in (0.0, 400 / 3.6):
+        a = initial_state(model, 0.0, 0.025, eta, speed, 0.0)
+        b = prepared.convected_start(p.car, p.start_q, p.start_wr, p.x_c0, px, eta, 0.0, speed, True, p.sizes)
+        assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    rest = prepared.convected_start(p.car, p.start_q, p.start_wr, p.x_c0, px, eta, 0.0, 0.0, True, p.sizes)
+    assert not np.any(rest.vr) and not np.any(rest.vs) and not np.any(rest.vv)
+
+
+def test_an_unstable_step_is_refused_when_the_model_is_prepared():
+    fast = build_model(from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_explicit_dt_s": 5e-4}}))
+    with pytest.raises(SimulationError, match=r"config: solver.low_speed_explicit_dt_s = 0.0005 s is unstable; "
+                                              r"the limit is 0.000175\d s"):
+        fast.prepared()
+    # the quasi-static track runs the low speeds instead: the explicit low-speed step is then not used
+    qs = build_model(from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_explicit_dt_s": 5e-4,
+                                                    "low_speed_method": "quasi_static_track"}}))
+    assert qs.prepared().stability.dt_max_s < 5e-4
+
+
+def test_columns_written_without_pandas_are_the_dataframes_bytes(model, tmp_path):
+    """io.write_columns (the dynamics job's writer) and io.write_table of the same columns as a DataFrame
+    (what every other stage writes) give the same file, byte for byte: peaks and histories."""
+    _, eta = irregularity(model.cfg, model.track.length_m, 0.632, 0)
+    run = run_dynamic(model, 300.0, eta, 0.025)
+    peaks = prepared.peaks_columns(run, model.daf_fasteners(), 300.0, 0.632, 0)
+    hist, units = prepared.history_table_columns(run, 300.0, 0.632, 0)
+    for kind, cols, df, u in (("peaks", peaks, peaks_table(model, run, 300.0, 0.632, 0), prepared.PEAKS_UNITS),
+                              ("history", hist, history_table(run, 300.0, 0.632, 0)[0], units)):
+        meta = dict(config=model.cfg, scenario=ws.scenario_meta(300.0, 0.632, 0))
+        io.write_columns(cols, tmp_path / f"{kind}_cols.parquet", kind=kind, units=u, **meta)
+        io.write_table(df, tmp_path / f"{kind}_df.parquet", kind=kind, units=u, **meta)
+        assert (tmp_path / f"{kind}_cols.parquet").read_bytes() == (tmp_path / f"{kind}_df.parquet").read_bytes()
+        back = io.read_columns(tmp_path / f"{kind}_cols.parquet", list(cols), kind=kind)
+        assert all(np.array_equal(a, b) for a, b in zip(back, cols.values(), strict=True))
+        assert all(a.flags.writeable for a in back)
+    pd.testing.assert_frame_equal(io.read_table(tmp_path / "peaks_cols.parquet"), peaks_table(model, run, 300.0, 0.632, 0))
+    with pytest.raises(io.TableError, match="expected a 'history' table, found 'peaks'"):
+        io.read_columns(tmp_path / "peaks_cols.parquet", ["x_m"], kind="history")
+
+
+def test_the_dynamics_job_imports_neither_pandas_nor_scipys_solvers(model, saved, tmp_path):
+    """What workflow/scripts/dynamics.py imports for an explicit run: numpy, numba's kernels, pyarrow; the
+    scipy modules of the model build (the sparse eigen-solver) and of the statistics, and pandas, stay out
+    (scipy.linalg comes in with numba's compiled code, which looks for BLAS there).  Its peak RSS is
+    measured in benchmarks/bench_grid.py."""
+    _, eta = irregularity(model.cfg, model.track.length_m, 0.632, 0)
+    io.write_columns({"x_m": 0.025 * np.arange(eta.size), "eta_m": eta}, tmp_path / "profile.parquet",
+                     kind="irregularity_profile", units={"x_m": "m", "eta_m": "m"})
+    code = f"""
+import sys
+from vtdaf import io, workflow_support as ws
+from vtdaf.model import prepared
+from vtdaf.model.params import from_dict
+cfg = from_dict({SHORT!r})
+prep = prepared.load({str(saved)!r}, cfg)
+x, eta = io.read_columns({str(tmp_path / "profile.parquet")!r}, ["x_m", "eta_m"], kind="irregularity_profile")
+peaks, hist, units = ws.scenario_run(400.0, 0.632, 0, x, eta, cfg, prepared=prep)
+io.write_columns(peaks, {str(tmp_path / "peaks.parquet")!r}, kind="peaks", units=prepared.PEAKS_UNITS, config=cfg)
+heavy = sorted(m for m in sys.modules if m.split(".")[0] == "pandas" or m.startswith(("scipy.sparse",
+               "scipy.optimize", "scipy.stats", "scipy.interpolate", "matplotlib", "vtdaf.model.simulate",
+               "vtdaf.model.system", "vtdaf.model.track")))
+print(heavy)
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert r.stdout.strip() == "[]"
+    a = pd.read_parquet(tmp_path / "peaks.parquet")
+    b = peaks_table(model, run_dynamic(model, 400.0, eta, 0.025), 400.0, 0.632, 0)
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
