@@ -1,8 +1,9 @@
 """Time-stepping kernels of the vehicle-track coupled model (numba, arrays in, preallocated arrays out).
 
-Nothing here reads files, prints or allocates per step.  :mod:`vtdaf.model.simulate` prepares the arrays
-(:func:`vtdaf.model.simulate.kernel_args` is the one place that fills the argument groups below), checks
-the time step and turns the outputs into tables.
+Nothing here reads files, prints or allocates per step.  :mod:`vtdaf.model.prepared` fills the argument
+groups below (:meth:`vtdaf.model.simulate.Model.prepared` the :class:`Track`, :func:`vtdaf.model.prepared.run_args`
+the :class:`Run`; :func:`vtdaf.model.simulate.kernel_args` hands both to a caller), checks the time step and
+shapes the outputs.
 
 Sign convention: vertical displacements positive downward (as in [Zhai2020]), forces positive in
 compression, gravity positive.  A body's point a distance ``d`` ahead of its centre moves by ``Z + d * beta``.

@@ -132,7 +132,7 @@ class Prepared:
     start_wr: np.ndarray | None = None
 
 
-# --- one run ---
+# --- one run ------------------------------------------------------------------------------------------
 
 def run_method(cfg: ModelConfig, v_kmh: float, track_mode: int = dyn.TRACK_FULL,
                load_mode: int = dyn.LOAD_VEHICLE) -> str:

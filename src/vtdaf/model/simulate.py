@@ -32,6 +32,7 @@ class Model:
     tp: np.ndarray = field(repr=False)
     _stability: dict = field(default_factory=dict, repr=False)
     _low_speed: dict = field(default_factory=dict, repr=False)
+    _prepared: dict = field(default_factory=dict, repr=False)
 
     @property
     def window_m(self) -> float:
@@ -83,14 +84,14 @@ class Model:
         ``full`` the stable step of the whole track with the car and the static start too (what the
         workflow's model stage saves for its dynamics jobs)."""
         key = "prepared_full" if full else "prepared"
-        if key not in self._low_speed:
+        if key not in self._prepared:
             if full:
                 base = self.prepared(False)
                 xc, h = self.x_centre0(), START_HALF_STEP_M
                 loads = np.full(4, self.car.static_wheel_load)
                 q3, wr3 = zip(*(_static_track(self, x, dyn.TRACK_FULL, loads) for x in (xc, xc + h, xc - h)))
                 prep_mod.check_time_steps(self.cfg, self.stability())
-                self._low_speed[key] = Prepared(**{**base.__dict__, "stability": self.stability(),
+                self._prepared[key] = Prepared(**{**base.__dict__, "stability": self.stability(),
                                                    "start_q": np.array(q3), "start_wr": np.array(wr3)})
             else:
                 t, system = self.track, self.system
@@ -104,10 +105,10 @@ class Model:
                     slab_len=float(t.slab_modes.length_m), base_x0=t.base_x0,
                     base_len=float(t.base_modes.length_m), slab_f_start=slab_f_start)
                 sizes = Sizes(system.n_rail, system.n_slab_dof, t.n_slabs, t.n_bases, t.n_dst)
-                self._low_speed[key] = Prepared(
+                self._prepared[key] = Prepared(
                     cfg=self.cfg, car=self.car, track_args=track, sizes=sizes, fastener_x=t.fastener_x,
                     daf_fasteners=self.daf_fasteners(), x_c0=self.x_centre0(), window_m=self.window_m)
-        return self._low_speed[key]
+        return self._prepared[key]
 
 
 def build_model(cfg: ModelConfig) -> Model:
