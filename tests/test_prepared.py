@@ -146,3 +146,22 @@ print(heavy)
     a = pd.read_parquet(tmp_path / "peaks.parquet")
     b = peaks_table(model, run_dynamic(model, 400.0, eta, 0.025), 400.0, 0.632, 0)
     pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def test_the_time_step_table_says_how_each_speed_is_integrated(model, tmp_path):
+    """results/model/time_steps.parquet: 5 km/h at the low-speed step, the others at solver.dt_s, the steps
+    the run length takes (30 m at 5/3.6 m/s x 1.7e-4 s = 127,059; at 400/3.6 m/s x 1e-4 s = 2,700), the
+    quasi-static track's speeds without an explicit step; the same bytes as the DataFrame writer's."""
+    cols = prepared.time_step_columns(model.prepared(), [5, 400])
+    assert list(cols["method"]) == ["explicit", "explicit"] and list(cols["dt_s"]) == [1.7e-4, 1e-4]
+    assert list(cols["n_steps"]) == [127059, 2700]
+    assert np.all(cols["stable_dt_s"] == model.stability().dt_max_s) and set(cols["governing"]) == {"rail"}
+    assert np.allclose(cols["highest_frequency_Hz"], model.stability().omega_max_rad_s / (2 * np.pi), rtol=1e-15)
+    qs = build_model(from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_method": "quasi_static_track"}}))
+    cols_qs = prepared.time_step_columns(qs.prepared(), [5, 400])
+    assert list(cols_qs["method"]) == ["quasi_static_track", "explicit"] and np.isnan(cols_qs["dt_s"][0])
+    assert list(cols_qs["n_steps"]) == [0, 2700]
+    a, b = tmp_path / "columns.parquet", tmp_path / "frame.parquet"
+    io.write_columns(cols, a, kind="time_steps", units=prepared.TIME_STEP_UNITS, config=model.cfg)
+    io.write_table(pd.DataFrame(cols), b, kind="time_steps", units=prepared.TIME_STEP_UNITS, config=model.cfg)
+    assert a.read_bytes() == b.read_bytes()

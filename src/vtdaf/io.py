@@ -96,10 +96,18 @@ def write_columns(columns: dict, path: str | Path, *, kind: str, units: dict[str
 # jobs wrap and unwrap the buffers of plain numeric and boolean columns (no nulls) themselves.
 
 def _arrow_array(a: np.ndarray) -> pa.Array:
-    """A 1-d numeric or boolean numpy array as an Arrow array over the same values (no nulls)."""
+    """A 1-d numeric, boolean or string numpy array as an Arrow array of the same values (no nulls)."""
     a = np.ascontiguousarray(a)
+    if a.ndim == 1 and (a.dtype.kind == "U" or (a.dtype.kind == "O" and all(isinstance(x, str) for x in a))):
+        data = [str(x).encode() for x in a]
+        # large_string, the type pandas' string columns are written as, so that both writers agree
+        offsets = np.zeros(a.size + 1, dtype=np.int64)
+        np.cumsum([len(d) for d in data], out=offsets[1:])
+        return pa.Array.from_buffers(pa.large_string(), a.size,
+                                     [None, pa.py_buffer(offsets), pa.py_buffer(b"".join(data))])
     if a.ndim != 1 or a.dtype.kind not in "biuf":
-        raise TableError(f"write_columns takes 1-d numeric or boolean columns, got {a.dtype} of shape {a.shape}")
+        raise TableError(f"write_columns takes 1-d numeric, boolean or string columns, got {a.dtype} of shape "
+                         f"{a.shape}")
     if a.dtype == np.bool_:
         return pa.Array.from_buffers(pa.bool_(), a.size, [None, pa.py_buffer(np.packbits(a, bitorder="little"))])
     return pa.Array.from_buffers(pa.from_numpy_dtype(a.dtype), a.size, [None, pa.py_buffer(a)])

@@ -18,8 +18,10 @@ rule model:
         sources=MODEL_SOURCES,
     output:
         model="results/model/prepared.npz",
+        time_steps="results/model/time_steps.parquet",
     params:
         config_hash=CONFIG_HASH,
+        speeds=RUN_SPEEDS,
     priority: 50
     log:
         "logs/model/prepared.log",

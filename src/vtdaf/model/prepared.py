@@ -309,6 +309,26 @@ def warm_up(prep: Prepared) -> float:
     return time.perf_counter() - t0
 
 
+TIME_STEP_UNITS = {"v_kmh": "km/h", "method": "-", "dt_s": "s", "n_steps": "-", "stable_dt_s": "s",
+                   "highest_frequency_Hz": "Hz", "damping_ratio": "-", "governing": "-"}
+
+
+def time_step_columns(prep: Prepared, speeds_kmh) -> dict:
+    """How the runs at ``speeds_kmh`` [km/h] are integrated by the config: the method, the time step [s] and
+    the number of steps of the explicit runs (NaN and 0 for another method), beside the stable step of the
+    whole track with the car and its governing mode; units :data:`TIME_STEP_UNITS`."""
+    cfg, lim = prep.cfg, prep.stability
+    v = np.array([float(x) for x in speeds_kmh])
+    methods = [run_method(cfg, x) for x in v]
+    dt = np.array([time_step(cfg, x, None, lim, "config") if m == "explicit" else np.nan for x, m in zip(v, methods)])
+    steps = np.array([n_steps_of(cfg, x, d) if m == "explicit" else 0 for x, d, m in zip(v, dt, methods)],
+                     dtype=np.int64)
+    n = v.size
+    return {"v_kmh": v, "method": np.array(methods, dtype=object), "dt_s": dt, "n_steps": steps,
+            "stable_dt_s": np.full(n, lim.dt_max_s), "highest_frequency_Hz": np.full(n, lim.omega_max_rad_s / (2 * np.pi)),
+            "damping_ratio": np.full(n, lim.xi_at_max), "governing": np.array([lim.governing] * n, dtype=object)}
+
+
 # --- the run's tables, as columns (pandas-free; vtdaf.model.scenario makes DataFrames of them) -------------
 
 PEAKS_UNITS = {"v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "x_m": "m", "in_daf_stretch": "-",
