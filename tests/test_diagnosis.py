@@ -267,6 +267,13 @@ def test_diagnosis_tables_write_with_units(small, tmp_path):
     assert info["fastener"] == dg.reference_position(small)[1]
     assert set(spectra["signal"]) == {"subgrade_stress", "wheel1_force"}
     assert (spectra["fastener"] == run.monitored[0]).all()
+    # the workflow's two jobs (rules diagnosis and diagnosis_spectra): the same tables, the histories read
+    # one at a time by a generator
+    parts = dg.frequency_tables(small, speeds_kmh=[200.0, 300.0], f_hz=dg.frequency_grid(1.0, 100.0, 8))
+    pd.testing.assert_frame_equal(parts[0], transfer, check_exact=True)
+    pd.testing.assert_frame_equal(parts[1], freqs, check_exact=True)
+    assert parts[2] == info
+    pd.testing.assert_frame_equal(dg.spectra_table(h for h in [hist]), spectra, check_exact=True)
     for df, units, name in ((transfer, dg.TRANSFER_UNITS, "t"), (spectra, dg.SPECTRA_UNITS, "s"),
                             (freqs, dg.FREQUENCY_UNITS, "f")):
         p = io.write_table(df, tmp_path / f"{name}.parquet", kind=f"diagnosis_{name}", units=units)

@@ -244,6 +244,32 @@ def test_quasi_static_reference_matches_5kmh_run(engine_cfg):
     assert 1e4 < qs.peak_front_Pa[daf].mean() < 3e4
 
 
+def test_static_passage_block_by_block_is_the_one_product_bit_for_bit(engine_cfg):
+    """static_passage_kPa (Fig. 5's quasi-static curve) takes the car positions a block at a time, so that a
+    history's 17600 positions no longer make one 274 MB array on the paper's track.  With blocks of 7 and
+    128 of 320 positions (neither divides them) and with one block, its numbers are those of the influence
+    line evaluated at every wheel position in one product, as it computed them before, exactly; its peak is
+    the fastener's quasi-static σ0 (on another grid of car positions: within 0.5 %)."""
+    model = sim.build_model(engine_cfg())
+    car, track, system = model.car, model.track, model.system
+    i = int(model.daf_fasteners()[2])
+    x = model.x_centre0() + np.linspace(0.0, 24.0, 320)
+    wheels_x = (x[None, :] + car.wheel_offsets[:, None]).ravel()
+    g = sy.stress_influence_lines(track, system, track.rail_shape(wheels_x), np.array([i]))
+    direct = car.static_wheel_load * g[:, 0].reshape(car.wheel_offsets.size, x.size).sum(axis=0) / 1e3
+    # 320, 128 and the last block's 64 positions are multiples of 16 x 4 rows: OpenBLAS splits a product's
+    # rows between its threads, and a row's dot product is the same in every split that leaves each thread
+    # whole groups of four rows (any split with one thread); 7 positions make a product it does not split.
+    for block in (7, 128, x.size, 1000):
+        got = sim.static_passage_kPa(model, i, x, block=block)
+        assert got.shape == x.shape and np.array_equal(got, direct), block
+    qs = sim.quasi_static_reference(model)
+    assert got.max() == pytest.approx(max(qs.peak_front_Pa[i], qs.peak_rear_Pa[i]) / 1e3, rel=5e-3)
+    assert 10.0 < got.max() < 30.0 and got.min() > -1.0  # kPa, a few tens under the bogies (paper Fig. 5)
+    with pytest.raises(ValueError, match="block"):
+        sim.static_passage_kPa(model, i, x, block=0)
+
+
 # --------------------------------------------------------------------------- beam on elastic foundation
 
 

@@ -44,6 +44,20 @@ def test_only_figures_imports_matplotlib():
     assert "matplotlib" not in st.__dict__ and "plt" not in st.__dict__
 
 
+def test_a_figure_job_on_columns_loads_neither_pandas_nor_scipy_stats():
+    """The figures take DataFrames without calling pandas, and the statistics import scipy.stats and
+    scipy.optimize in the functions that call them: Fig. 5's job (workflow/scripts/fig05_longitudinal.py:
+    columns, the model, the figure) loads none of them, about 70 MB of its peak RSS."""
+    import subprocess
+
+    code = ("import sys; from vtdaf import figures, io; import vtdaf.model.simulate; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'pandas' or "
+            "m.startswith(('scipy.stats', 'scipy.optimize', 'scipy.signal'))))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert r.stdout.strip() == "[]"
+
+
 def test_fig2_fig3(tmp_path):
     f = np.logspace(-2.3, 0.3, 100)
     targets = {0.632: 1e-3 / f**2, 0.99: 4.6e-3 / f**2}

@@ -29,11 +29,13 @@ default-resources:
   # partition is used.
   # slurm_partition: "normal"
   # slurm_account: "myproject"
-  # Every job here is one Python process of at most 270 MB peak RSS (measured, all rules but those in
-  # set-resources) plus the job's own Snakemake, about 170 MB for the sbatch step and again for the srun
-  # step: 800 MB leaves a margin of a quarter.
+  # Every job here is one Python process of at most 300 MB peak RSS (measured, all rules but those in
+  # set-resources; Fig. 5 and the three diagnosis jobs 218-275 MB on the paper's grid since 2026-12-15) plus
+  # the job's own Snakemake, about 170 MB for the sbatch step and again for the srun step: 800 MB leaves a
+  # margin of a fifth.
   mem_mb: 800
-  # The longest job without a runtime below took 8 s (fig05_longitudinal); runtime is in minutes and is sbatch's
+  # The longest job without a runtime below took 8 s (fig05_longitudinal; 2 s since 2026-12-15, the
+  # diagnosis's three jobs 2-6 s); runtime is in minutes and is sbatch's
   # --time, a hard limit, so it is kept well above what was measured.  A group asks for the sum over its
   # jobs (as layered on its CPUs), so a generous per-rule figure makes a long --time for a short job.
   runtime: 5
@@ -46,20 +48,12 @@ set-resources:
     mem_mb: 800
   reference:
     mem_mb: 800
-  # Fig. 5 draws the full history of the longitudinal run: 608 MB, 8 s.
-  fig05_longitudinal:
-    mem_mb: 1200
   # The block bootstrap over all scenarios: 229 MB, 27 s with one seed; it grows with `realisations`.
   scatter:
     runtime: 30
   # One (variant, λ, seed) of `snakemake sensitivity`: model build, σ0 and the design speeds of a sample;
   # 356-389 MB, 7.5-8.3 s (52 s at the characteristic point, which has more speeds), paper's track.
   sensitivity_run:
-    mem_mb: 1000
-    runtime: 5
-  # The frequency diagnosis (one complex track solve per frequency, the figure): 397 MB, 12 s on the paper's
-  # track (2026-12-15; not measured on Slurm).
-  diagnosis:
     mem_mb: 1000
     runtime: 5
 
@@ -118,6 +112,8 @@ groups:
   surface_fidelity: study
   fig_surface_speed: study
   diagnosis: study
+  diagnosis_spectra: study
+  fig_diagnosis: study
 
 group-components:
   # the model and the reference: two components, one cluster job

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from os import PathLike
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -25,7 +26,6 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 
@@ -33,6 +33,9 @@ from vtdaf.paper import SEC43_CHINESE_DESIGN_VALUES  # noqa: E402
 from vtdaf.io import atomic_write  # noqa: E402
 from vtdaf.stats import extremes  # noqa: E402
 from vtdaf.stats import predictor as pr  # noqa: E402
+
+if TYPE_CHECKING:  # the figures take DataFrames but call no pandas: a job that draws from columns needs none
+    import pandas as pd
 
 __all__ = [
     "DPI",

@@ -150,6 +150,11 @@ def read_metadata(path: str | Path) -> dict:
     return json.loads(raw)
 
 
+def column_names(path: str | Path) -> list[str]:
+    """A table's column names in order, from its schema (no column is read)."""
+    return pq.read_schema(path).names
+
+
 def read_units(path: str | Path) -> dict[str, str]:
     schema = pq.read_schema(path)
     return {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in schema}

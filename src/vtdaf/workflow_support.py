@@ -173,8 +173,12 @@ def scenarios(config: dict) -> list[dict]:
 
 def start_script(smk) -> ModelConfig:
     """First call of every workflow script: stderr (and warnings) to the rule's log, numba's threads from
-    the rule's ``threads``, and the validated model config."""
+    the rule's ``threads``, pyarrow's buffers from the system allocator, and the validated model config."""
     os.environ["NUMBA_NUM_THREADS"] = str(max(1, int(smk.threads)))
+    # pyarrow's default pool (mimalloc) keeps what its reads freed: 20 MB of a job's RSS after one history
+    # table, 48 MB after ten (8 and 15 MB with malloc's).  pyarrow reads this when first imported, after this
+    # call in every script; a pool named in the environment wins.
+    os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
     if smk.log:
         sys.stderr = open(smk.log[0], "w", buffering=1)
     return model_config(smk.config)

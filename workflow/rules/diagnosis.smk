@@ -2,24 +2,25 @@
 # moving-roughness transfer from irregularity to subgrade stress and wheel force (vtdaf.model.diagnosis), the
 # spectra of the grid's monitored histories at λ = 0.632, seed 0, and the natural and passing frequencies
 # with the band the irregularity excites.  Speeds: vtdaf.model.diagnosis.DIAGNOSIS_SPEEDS_KMH on the grid.
+# Three jobs, so that each stays under 300 MB of peak RSS: the model's two tables (the model and its complex
+# solves, numba's kernels imported with it), the spectra (scipy.signal and the history tables) and the
+# figure (matplotlib).  On the paper's grid they peak at 265, 270 and 218 MB; one job making all of it took
+# 400 MB, and one making the three tables 291 MB (2026-12-15).
 DIAGNOSIS_SPEEDS = diag.diagnosis_speeds(SPEEDS) or list(diag.DIAGNOSIS_SPEEDS_KMH)
 DIAGNOSIS_HISTORIES = [
     f"results/histories/{name(v, diag.DIAGNOSIS_LAM, diag.DIAGNOSIS_SEED)}.parquet"
     for v in diag.diagnosis_speeds(SPEEDS)
     if ws.number_name(diag.DIAGNOSIS_LAM) in {ws.number_name(lam) for lam in config["grid"]["lams"]}
 ]
+DIAGNOSIS_SOURCES = [*MODEL_SOURCES, str(_PKG / "model" / "diagnosis.py")]
 
 
 rule diagnosis:
     input:
-        histories=DIAGNOSIS_HISTORIES,
-        sources=[*FIGURE_SOURCES, str(_PKG / "model" / "diagnosis.py")],
+        sources=DIAGNOSIS_SOURCES,
     output:
         transfer="results/tables/diagnosis_transfer.parquet",
-        spectra="results/tables/diagnosis_spectra.parquet",
         frequencies="results/tables/diagnosis_frequencies.parquet",
-        figure=report_figure("diagnosis", "Dynamics", "Frequency diagnosis"),
-        vector=vector_figures("diagnosis"),
     params:
         config_hash=CONFIG_HASH,
         speeds=DIAGNOSIS_SPEEDS,
@@ -28,7 +29,43 @@ rule diagnosis:
     benchmark:
         "benchmarks/out/diagnosis/diagnosis.tsv"
     threads: 1
-    resources:
-        mem_mb=1000,
     script:
         "../scripts/diagnosis_frequencies.py"
+
+
+# The spectra table carries the metadata of the other two (where the transfer was computed), read from the
+# transfer table.
+rule diagnosis_spectra:
+    input:
+        histories=DIAGNOSIS_HISTORIES,
+        transfer=rules.diagnosis.output.transfer,
+        sources=DIAGNOSIS_SOURCES,
+    output:
+        spectra="results/tables/diagnosis_spectra.parquet",
+    params:
+        config_hash=CONFIG_HASH,
+    log:
+        "logs/diagnosis/diagnosis_spectra.log",
+    benchmark:
+        "benchmarks/out/diagnosis/diagnosis_spectra.tsv"
+    threads: 1
+    script:
+        "../scripts/diagnosis_spectra.py"
+
+
+rule fig_diagnosis:
+    input:
+        transfer=rules.diagnosis.output.transfer,
+        spectra=rules.diagnosis_spectra.output.spectra,
+        frequencies=rules.diagnosis.output.frequencies,
+        sources=FIGURE_SOURCES,
+    output:
+        figure=report_figure("diagnosis", "Dynamics", "Frequency diagnosis"),
+        vector=vector_figures("diagnosis"),
+    log:
+        "logs/diagnosis/fig_diagnosis.log",
+    benchmark:
+        "benchmarks/out/diagnosis/fig_diagnosis.tsv"
+    threads: 1
+    script:
+        "../scripts/fig_diagnosis.py"

@@ -125,7 +125,8 @@ class TrackDynamics:
                              "-(k_p + i w c_p) R^T Psi; the frequency solve assumes it")
         self.k_rr, self.c_rr = k[:nr, :nr], c[:nr, :nr]
         k_ss, c_ss = k[nr:, nr:], c[nr:, nr:]
-        n_groups, label = connected_components((np.abs(k_ss) + np.abs(c_ss)) > 0.0, directed=False)
+        # the blocks' pattern from two boolean arrays, not from |k| + |c| (three n_sub^2 float temporaries)
+        n_groups, label = connected_components((k_ss != 0.0) | (c_ss != 0.0), directed=False)
         self.groups = []
         self.group_of_sub = label
         for g in range(n_groups):
@@ -594,23 +595,40 @@ def characteristic_frequencies(model, rec: Receptances, speeds_kmh, band_m: tupl
 # =========================================================================== the workflow's stage
 
 
-def diagnosis_tables(model, histories: list[pd.DataFrame], speeds_kmh=DIAGNOSIS_SPEEDS_KMH,
-                     f_hz: np.ndarray | None = None):
-    """The diagnosis of the workflow: (transfer, spectra, frequencies, info).
+def frequency_tables(model, speeds_kmh=DIAGNOSIS_SPEEDS_KMH, f_hz: np.ndarray | None = None):
+    """The model's part of the diagnosis: (transfer, frequencies, info).
 
-    ``transfer``: :func:`transfer_table` on :func:`frequency_grid` at ``speeds_kmh`` [km/h]; ``spectra``:
-    :func:`history_spectra` of each history table; ``frequencies``: :func:`characteristic_frequencies`, with
-    the band of the config's ``irregularity`` section; ``info``: where the transfer was computed (car-centre
-    position [m], fastener, contact stiffness [N/m], band [m]), for the tables' metadata.
+    ``transfer``: :func:`transfer_table` on :func:`frequency_grid` (or ``f_hz`` [Hz]) at ``speeds_kmh``
+    [km/h]; ``frequencies``: :func:`characteristic_frequencies`, with the band of the config's
+    ``irregularity`` section; ``info``: where the transfer was computed (car-centre position [m], fastener,
+    contact stiffness [N/m], band [m]), for the tables' metadata.
     """
     f = frequency_grid() if f_hz is None else np.asarray(f_hz, float)
     td = TrackDynamics(model.track, model.system)
     rec = receptances(model, f, track_dynamics=td)
     band = irregularity_band_m(model.cfg.irregularity)
     transfer = transfer_table(rec, speeds_kmh, band)
-    spectra = (pd.concat([history_spectra(h) for h in histories], ignore_index=True) if histories
-               else pd.DataFrame({k: pd.Series(dtype=object if k == "signal" else float) for k in SPECTRA_UNITS}))
     freqs = characteristic_frequencies(model, rec, speeds_kmh, band, track_dynamics=td)
     info = {"x_car_m": rec.x_car_m, "fastener": rec.fastener, "contact_stiffness_N_m": rec.contact_stiffness_N_m,
             "band_m": [float(band[0]), float(band[1])]}
-    return transfer, spectra, freqs, info
+    return transfer, freqs, info
+
+
+def spectra_table(histories) -> pd.DataFrame:
+    """:func:`history_spectra` of each history table of ``histories``, one table (columns
+    :data:`SPECTRA_UNITS`; empty without a history).  ``histories`` may be a generator that reads each table
+    when its turn comes, so that one history at a time is in memory."""
+    parts = [history_spectra(h) for h in histories]
+    if not parts:
+        return pd.DataFrame({k: pd.Series(dtype=object if k == "signal" else float) for k in SPECTRA_UNITS})
+    return pd.concat(parts, ignore_index=True)
+
+
+def diagnosis_tables(model, histories: list[pd.DataFrame], speeds_kmh=DIAGNOSIS_SPEEDS_KMH,
+                     f_hz: np.ndarray | None = None):
+    """The diagnosis of the workflow: (transfer, spectra, frequencies, info), i.e. :func:`frequency_tables`
+    with :func:`spectra_table` of the history tables ``histories``.  The workflow makes the two parts in two
+    jobs (rules diagnosis and diagnosis_spectra, workflow/rules/diagnosis.smk): together with the figure's
+    matplotlib, the model's solves and scipy.signal took 400 MB in one."""
+    transfer, freqs, info = frequency_tables(model, speeds_kmh, f_hz)
+    return transfer, spectra_table(histories), freqs, info

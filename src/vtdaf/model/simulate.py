@@ -17,7 +17,8 @@ from vtdaf.model.params import ModelConfig
 # The run's outputs and errors live with the prepared model's run (light: no scipy); re-exported here.
 from vtdaf.model.prepared import (BLOWUP_M, KMH, START_HALF_STEP_M, DynamicRun, Prepared, SimulationError,  # noqa: F401
                                   Sizes, history_columns)
-from vtdaf.model.system import TrackSystem, assemble, rail_load_vector, stable_time_step, static_solve, stress_influence_lines
+from vtdaf.model.system import (TrackSystem, assemble, rail_load_vector, stable_time_step, static_solve,
+                                stress_influence_lines, stress_influence_modes)
 from vtdaf.model.track import TrackModel, build_track
 from vtdaf.model.vehicle import HalfCar, half_car, static_state
 
@@ -358,13 +359,34 @@ def _common_step(offsets: np.ndarray, dx: float) -> float:
     raise SimulationError("wheel offsets share no common grid step; set a grid_dx_m")
 
 
-def static_passage_kPa(model: Model, fastener: int, x_car_m) -> np.ndarray:
+#: Car positions per block of :func:`static_passage_kPa`: a block's rail mode values at the four wheels take
+#: 4 x 256 x n_f x 8 B (4 MB with the paper's 486 rail modes), where the whole passage at once took
+#: 70400 x 486 x 8 B = 274 MB for the 17600 samples of a history.  Even: OpenBLAS takes the rows of the
+#: product in groups of four, and with two threads an even block (4 x 256 rows) hands each thread whole
+#: groups, so the block by block values are those of one product bit for bit with two threads too (with
+#: one thread they are for any block).
+PASSAGE_BLOCK = 256
+
+
+def static_passage_kPa(model: Model, fastener: int, x_car_m, block: int = PASSAGE_BLOCK) -> np.ndarray:
     """Quasi-static subgrade stress [kPa] under ``fastener`` with the car centre at ``x_car_m`` [m]: the
-    static wheel loads times the stress influence line (:func:`vtdaf.model.system.stress_influence_lines`),
-    the same superposition as the quasi-static σ0 (the model's counterpart of paper Eq. 9)."""
+    static wheel loads times the stress influence line (:func:`vtdaf.model.system.stress_influence_modes`),
+    the same superposition as the quasi-static σ0 (the model's counterpart of paper Eq. 9).
+
+    The positions are taken ``block`` at a time into a preallocated result; each position's value is the
+    same sum of the same dot products whatever the block (checked in tests/test_engine_statics.py).
+    """
     x = np.asarray(x_car_m, dtype=float)
-    # one influence line (one static solve) evaluated at every wheel's positions
-    wheels_x = (x[None, :] + model.car.wheel_offsets[:, None]).ravel()
-    g = stress_influence_lines(model.track, model.system, model.track.rail_shape(wheels_x), np.array([fastener]))
-    sigma = model.car.static_wheel_load * g[:, 0].reshape(model.car.wheel_offsets.size, x.size).sum(axis=0)
+    car, track, system = model.car, model.track, model.system
+    if block < 1:
+        raise ValueError(f"static_passage_kPa: block must be >= 1, got {block!r}")
+    # one influence line (one static solve), evaluated at every wheel's positions block by block
+    y = stress_influence_modes(track, system, np.array([fastener]))
+    n_w = car.wheel_offsets.size
+    sigma = np.empty(x.size)
+    for start in range(0, x.size, block):
+        xb = x[start:start + block]
+        wheels_x = (xb[None, :] + car.wheel_offsets[:, None]).ravel()  # wheel by wheel, as one block of rows
+        g = track.rail_shape(wheels_x)[:, :system.n_rail] @ y
+        sigma[start:start + xb.size] = car.static_wheel_load * g[:, 0].reshape(n_w, xb.size).sum(axis=0)
     return sigma / 1e3

@@ -12,7 +12,7 @@ modal mass matrix is the identity (unit-modal-mass modes).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
@@ -37,7 +37,13 @@ class TrackSystem:
     n_rail: int
     n_slab_dof: int
     n_base_dof: int
-    cholesky: tuple  # factor of k, reused by every static solve
+
+    @cached_property
+    def cholesky(self) -> tuple:
+        """The Cholesky factor of ``k`` (``scipy.linalg.cho_factor``), made by the first static solve and
+        reused by every other; a job that solves none (the frequency diagnosis) does without its n_dof^2
+        doubles (15 MB on the paper's track)."""
+        return cho_factor(self.k)
 
     @property
     def n_dof(self) -> int:
@@ -92,7 +98,7 @@ def assemble(track: TrackModel) -> TrackSystem:
         k[cb, rs] -= track.k_scc * track.couple_matrix[p].T
         c[rs, cb] -= track.c_scc * track.couple_matrix[p]
         c[cb, rs] -= track.c_scc * track.couple_matrix[p].T
-    return TrackSystem(k, c, rail, slab, base, nr, ns, nb, cho_factor(k))
+    return TrackSystem(k, c, rail, slab, base, nr, ns, nb)
 
 
 def rail_load_vector(track: TrackModel, system: TrackSystem, x_loads: np.ndarray, p_loads: np.ndarray) -> np.ndarray:
@@ -117,17 +123,24 @@ def subgrade_stress_readout(track: TrackModel, system: TrackSystem) -> np.ndarra
     return r
 
 
+def stress_influence_modes(track: TrackModel, system: TrackSystem, fasteners: np.ndarray) -> np.ndarray:
+    """The stress influence lines of ``fasteners`` in rail modal coordinates, (n_rail, len(fasteners)) [Pa/N
+    per unit mode value]: the static subgrade stress under fastener i for a unit load on the rail at x is
+    ``track.rail_shape(x)[:, :n_rail] @ y[:, i]``.  By the symmetry of the stiffness matrix (Maxwell-Betti),
+    one solve per fastener readout replaces one solve per load position."""
+    r = subgrade_stress_readout(track, system)[fasteners]
+    y = static_solve(system, r.T)  # (n_dof, n_fasteners)
+    return y[:system.n_rail]
+
+
 def stress_influence_lines(track: TrackModel, system: TrackSystem, rail_grid_shapes: np.ndarray,
                            fasteners: np.ndarray) -> np.ndarray:
     """Static subgrade stress under ``fasteners`` for a unit load on the rail at each grid point.
 
     ``rail_grid_shapes`` are the rail mode values at the grid points (``track.rail_shape(x_grid)``).
-    Returns ``g`` of shape (n_grid, len(fasteners)) [Pa/N].  By the symmetry of the stiffness matrix
-    (Maxwell-Betti), one solve per fastener readout replaces one solve per load position.
+    Returns ``g`` of shape (n_grid, len(fasteners)) [Pa/N] (:func:`stress_influence_modes` at the grid).
     """
-    r = subgrade_stress_readout(track, system)[fasteners]
-    y = static_solve(system, r.T)  # (n_dof, n_fasteners)
-    return rail_grid_shapes[:, :system.n_rail] @ y[:system.n_rail]
+    return rail_grid_shapes[:, :system.n_rail] @ stress_influence_modes(track, system, fasteners)
 
 
 # --- stability of Zhai's explicit method ---

@@ -27,7 +27,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize, stats
+
+# scipy.stats and scipy.optimize (36 and 12 MB of a process's RSS) are imported by the functions that call
+# them, so that a figure job drawing gumbel_cdf, the ECDF or the predictor's curves does without them.
 
 __all__ = [
     "EULER_GAMMA",
@@ -297,6 +299,8 @@ def _moment_start(x: np.ndarray) -> tuple[float, float]:
 
 def _lsq_cdf(cdf, x: np.ndarray, F: np.ndarray, start: tuple[float, float]) -> np.ndarray:
     """Least-squares (location, scale) of a two-parameter CDF against ECDF ordinates."""
+    from scipy import optimize
+
     loc0, scale0 = start
     # Working in log(scale) keeps the scale positive without a bound the solver could sit on.
     res = optimize.least_squares(
@@ -364,12 +368,16 @@ def fit_gumbel_mle(sample, plotting_position: str = "i/n") -> GumbelFit:
     """
     x, F = ecdf(sample, plotting_position)
     _check_spread(x)
+    from scipy import stats
+
     mu, beta = stats.gumbel_r.fit(x)
     sse, r2, rmse = _gof(gumbel_cdf(x, mu, beta), F)
     return GumbelFit(float(mu), float(beta), sse, r2, rmse, x.size, "mle")
 
 
 def _normal_cdf(x, mean, sd):
+    from scipy import stats
+
     return stats.norm.cdf(x, loc=mean, scale=sd)
 
 
@@ -422,6 +430,8 @@ def describe(sample) -> dict:
         i.e. G₁ = g₁ √(n(n−1))/(n−2), which is unbiased for normal data (the Gumbel value is
         1.1395); ``min`` and ``max`` [-].
     """
+    from scipy import stats
+
     x = _as_sample(sample)
     return {
         "n": int(x.size),
@@ -477,6 +487,8 @@ def ks_test(sample, dist: str, params) -> KSResult:
     loc, scale = (float(p) for p in params)
     if not scale > 0:
         raise ValueError(f"params scale must be > 0, got {scale!r}")
+    from scipy import stats
+
     res = stats.kstest(x, _KS_DISTS[dist], args=(loc, scale))
     d_crit = KS_COEFF_95 / np.sqrt(x.size)
     return KSResult(float(res.statistic), float(d_crit), bool(res.statistic > d_crit), float(res.pvalue))

@@ -27,10 +27,12 @@ from dataclasses import asdict, dataclass, fields
 from functools import lru_cache
 
 import numpy as np
-from scipy import optimize
 
 from vtdaf import paper
 from vtdaf.stats.extremes import gumbel_cdf, gumbel_ppf
+
+# scipy.optimize (12 MB of a process's RSS) is imported by the two functions that solve with it, so that a
+# figure job drawing the predictor's curves does without it (as vtdaf.stats.extremes does).
 
 __all__ = [
     "PredictorCoefficients",
@@ -577,6 +579,7 @@ def conditional_quantile(p, v, a=0.0, b=1.0, coef: PredictorCoefficients | None 
     p = _check_p(p)
     lam, w = _nodes(a, b, n_quad)
     mu, beta = _mu_unchecked(v, lam, c), _beta_unchecked(v, lam, c)
+    from scipy import optimize
 
     def solve(pk: float) -> float:
         q = gumbel_ppf(pk, mu, beta)
@@ -659,5 +662,7 @@ def cdf_crossing(v, coef: PredictorCoefficients | None = None, a=0.0, b=1.0, ref
     if change.size == 0:
         raise ValueError(f"the CDFs for lam in [{a}, {b}) and the reference Gumbel do not cross at v={v} km/h")
     k = change[0]
+    from scipy import optimize
+
     x = optimize.brentq(lambda t: float(diff(t)), grid[k], grid[k + 1], xtol=1e-12)
     return CdfCrossing(p=float(gumbel_cdf(x, mu_ref, beta_ref)), phi=float(x))

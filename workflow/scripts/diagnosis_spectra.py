@@ -1,0 +1,12 @@
+"""The frequency diagnosis's spectra of the monitored histories (one table), each history read when its
+spectra are due; the table's metadata names where the transfer was computed, as the other two do."""
+from vtdaf import workflow_support as ws
+
+cfg = ws.start_script(snakemake)
+from vtdaf.model import diagnosis as dg
+from vtdaf import io
+
+spectra = dg.spectra_table(io.read_table(p, kind="history") for p in snakemake.input.histories)
+info = io.read_metadata(snakemake.input.transfer)["transfer_at"]
+io.write_table(spectra, snakemake.output.spectra, kind="diagnosis_spectra", units=dg.SPECTRA_UNITS, config=cfg,
+               scenario=ws.scenario_meta(lam=dg.DIAGNOSIS_LAM, seed=dg.DIAGNOSIS_SEED), extra={"transfer_at": info})
