@@ -165,3 +165,16 @@ def test_the_time_step_table_says_how_each_speed_is_integrated(model, tmp_path):
     io.write_columns(cols, a, kind="time_steps", units=prepared.TIME_STEP_UNITS, config=model.cfg)
     io.write_table(pd.DataFrame(cols), b, kind="time_steps", units=prepared.TIME_STEP_UNITS, config=model.cfg)
     assert a.read_bytes() == b.read_bytes()
+
+
+def test_a_model_with_another_config_prepares_anew(model):
+    """dataclasses.replace(model, cfg=...) (how tests vary one solver value on one built track) gets a prepared
+    model of its own config, not the cached one of the model it was copied from."""
+    import dataclasses
+
+    p = model.prepared(full=False)
+    cfg = dataclasses.replace(model.cfg, solver=dataclasses.replace(model.cfg.solver, active_window_m=12.0))
+    other = dataclasses.replace(model, cfg=cfg)
+    assert other.prepared(full=False).cfg is cfg and model.prepared(full=False) is p
+    assert prepared.run_args(other.prepared(full=False), 1.0, np.zeros(4), 1.0).active_w == 12.0
+    assert prepared.run_args(p, 1.0, np.zeros(4), 1.0).active_w == 40.0

@@ -68,7 +68,7 @@ def test_dry_run_of_the_paper_grid_lists_all_132_runs(tmp_path):
 
 
 def test_slurm_profile_groups_the_paper_grid_into_six_cluster_jobs(tmp_path):
-    """profiles/slurm (dry run, no cluster needed): the 195 jobs of the paper grid go out as 6 cluster jobs,
+    """profiles/slurm (dry run, no cluster needed): the 197 jobs of the paper grid go out as 6 cluster jobs,
     the prepared model with the reference, four groups of three irregularity samples (each sample's 11
     scenario runs, its DAF and fit jobs), and the study stage; only the target rule `all` is local."""
     r = subprocess.run([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--profile", "profiles/slurm", "--directory",
@@ -78,7 +78,7 @@ def test_slurm_profile_groups_the_paper_grid_into_six_cluster_jobs(tmp_path):
     groups = re.findall(r"\] Group job (\w+) \(jobs in", log)
     assert sorted(groups) == ["prep", "sim", "sim", "sim", "sim", "study"], groups
     assert re.findall(r"^(?:local)?rule (\w+):$", log, flags=re.M) == ["all"]
-    assert re.search(r"^total\s+196$", log, flags=re.M)
+    assert re.search(r"^total\s+198$", log, flags=re.M)
 
 
 def test_every_history_on_request_and_a_bad_switch(tmp_path):

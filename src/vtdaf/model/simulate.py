@@ -33,7 +33,9 @@ class Model:
     tp: np.ndarray = field(repr=False)
     _stability: dict = field(default_factory=dict, repr=False)
     _low_speed: dict = field(default_factory=dict, repr=False)
-    _prepared: dict = field(default_factory=dict, repr=False)
+    # not an __init__ field, so that dataclasses.replace(model, cfg=...) starts a new one: a Prepared holds
+    # the config it was made from (its active window, its time steps)
+    _prepared: dict = field(default_factory=dict, repr=False, init=False)
 
     @property
     def window_m(self) -> float:
