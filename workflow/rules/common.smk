@@ -18,7 +18,8 @@ SCENARIOS = ws.scenarios(config)
 FIG = config["figures"]
 # The samples whose runs keep their monitored histories (output.histories = needed; workflow/rules/dynamics.smk):
 # the figure sample and the diagnosis sample.
-from vtdaf.model import diagnosis as diag
+# the diagnosis sample, from vtdaf.model.naming (light: the diagnosis itself loads numba, scipy and pandas)
+from vtdaf.model import naming as diag
 
 HISTORY_SAMPLES = ws.history_samples(config, also=[(diag.DIAGNOSIS_LAM, diag.DIAGNOSIS_SEED)])
 # Speeds run over each irregularity sample: the grid's, and the reference speed when sigma_0 is a run.

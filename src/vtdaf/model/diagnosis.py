@@ -53,16 +53,14 @@ from scipy.linalg import lu_factor, lu_solve, solve
 from scipy.sparse.csgraph import connected_components
 
 from vtdaf.model.irregularity import spectrum_options
+from vtdaf.model.naming import DIAGNOSIS_LAM, DIAGNOSIS_SEED, DIAGNOSIS_SPEEDS_KMH, diagnosis_speeds  # noqa: F401
 from vtdaf.model.kernels import N_VEH_DOF, N_WHEELS, VEH_G_HERTZ, Z_WHEEL
 from vtdaf.model.params import ModelConfig
 from vtdaf.model.simulate import KMH, SimulationError, history_columns, run_dynamic
 from vtdaf.model.vehicle import HalfCar, hertz_stiffness, suspension_matrices, uncoupled_frequencies_hz
 
-#: Speeds of the diagnosis [km/h] (those on the config's grid are used), and the sample whose histories
-#: give the run spectra.
-DIAGNOSIS_SPEEDS_KMH = (150.0, 200.0, 300.0, 400.0, 500.0)
-DIAGNOSIS_LAM = 0.632
-DIAGNOSIS_SEED = 0
+# The diagnosis's speeds and sample live in vtdaf.model.naming, which the workflow reads without this module's
+# numerics (numba, scipy, pandas: a second of every Snakemake start).
 
 #: The frequency grid of the transfer functions: log-spaced, from below the car body modes (~1 Hz) to
 #: above the wheelset-on-track resonance and the fastener passing frequency at 500 km/h (220 Hz).
@@ -78,12 +76,6 @@ def frequency_grid(f_min_hz: float = F_MIN_HZ, f_max_hz: float = F_MAX_HZ, n: in
         raise ValueError(f"frequency grid: need 0 < f_min_hz < f_max_hz and n >= 2, got {f_min_hz!r}, "
                          f"{f_max_hz!r}, {n!r}")
     return np.geomspace(f_min_hz, f_max_hz, int(n))
-
-
-def diagnosis_speeds(grid_speeds_kmh) -> list[float]:
-    """The diagnosis speeds [km/h] that the grid runs (``DIAGNOSIS_SPEEDS_KMH`` in grid order)."""
-    grid = {float(v) for v in grid_speeds_kmh}
-    return [v for v in DIAGNOSIS_SPEEDS_KMH if v in grid]
 
 
 # =========================================================================== the track's dynamic stiffness

@@ -11,7 +11,8 @@ from __future__ import annotations
 import math
 import re
 
-__all__ = ["WILDCARD_PATTERNS", "number_name", "scenario_id", "sample_name", "monitored_fasteners", "check_scenario"]
+__all__ = ["WILDCARD_PATTERNS", "number_name", "scenario_id", "sample_name", "monitored_fasteners", "check_scenario",
+           "DIAGNOSIS_SPEEDS_KMH", "DIAGNOSIS_LAM", "DIAGNOSIS_SEED", "diagnosis_speeds"]
 
 #: The canonical spellings :func:`number_name` writes (no trailing zeros, no exponent, no leading zeros), as
 #: regular expressions; the workflow uses them as Snakemake ``wildcard_constraints`` so that ``v400`` and
@@ -64,3 +65,18 @@ def check_scenario(v_kmh, lam, seed) -> tuple[float, float, int]:
     if isinstance(seed, bool) or int(seed) != seed or int(seed) < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     return v, lam_f, int(seed)
+
+
+# --- the diagnosis sample (vtdaf.model.diagnosis): which runs' histories it reads --------------------------
+
+#: Speeds of the diagnosis [km/h] (those on the config's grid are used), and the sample whose histories
+#: give the run spectra.
+DIAGNOSIS_SPEEDS_KMH = (150.0, 200.0, 300.0, 400.0, 500.0)
+DIAGNOSIS_LAM = 0.632
+DIAGNOSIS_SEED = 0
+
+
+def diagnosis_speeds(grid_speeds_kmh) -> list[float]:
+    """The diagnosis speeds [km/h] that the grid runs (``DIAGNOSIS_SPEEDS_KMH`` in grid order)."""
+    grid = {float(v) for v in grid_speeds_kmh}
+    return [v for v in DIAGNOSIS_SPEEDS_KMH if v in grid]

@@ -13,10 +13,14 @@ Pure table functions: no numba, no matplotlib.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
   #: Cells of the surface: v >= V_MIN_KMH and λ > 0 (paper Secs. 4.2-4.3: the speeds with a dynamic zone).
 from vtdaf.stats import predictor as pr
+
+if TYPE_CHECKING:  # pandas where a table is made (the Snakefile imports this module through the sensitivity)
+    import pandas as pd
 V_MIN_KMH = 150.0
 #: The goals of a reading (issue "Fidelity over the whole speed range"): ``|μ/μ_paper - 1| <= MU_TOL``,
 #: ``|β/β_paper - 1| <= BETA_TOL``, and ``|(μ - 1)/(μ_paper - 1) - 1| <= DYN_TOL`` where μ_paper - 1 >= DYN_MIN.
@@ -49,6 +53,8 @@ def surface_cells(table: pd.DataFrame, *, mu_col: str = "mu", beta_col: str = "b
         and β, Eqs. 23-24 at the cell, ``mu_rel`` = μ/μ_paper - 1, ``beta_rel`` = β/β_paper - 1 and
         ``dyn_rel`` = (μ - 1)/(μ_paper - 1) - 1 where μ_paper - 1 >= :data:`DYN_MIN` (else NaN).
     """
+    import pandas as pd
+
     for c in ("v_kmh", "lam", mu_col, beta_col):
         if c not in table.columns:
             raise ValueError(f"surface_cells: the table has no column {c!r}")
@@ -85,6 +91,8 @@ def surface_summary(cells: pd.DataFrame) -> pd.DataFrame:
     ``worst_beta_rel``, ``worst_dyn_rel`` (signed, with the cell's v and λ); and per speed
     ``rms_mu_rel_at_v`` and ``rms_beta_rel_at_v`` (v in ``v_kmh``).
     """
+    import pandas as pd
+
     rows = []
 
     def add(q, value, n, v=np.nan, lam=np.nan):

@@ -15,14 +15,18 @@ from __future__ import annotations
 import copy
 import re
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from vtdaf import paper
 from vtdaf.stats import fidelity
 from vtdaf.stats.predictor import predict_mu
 from vtdaf.model.params import ConfigError, ModelConfig, from_dict, merge_overrides
 from vtdaf.model.naming import WILDCARD_PATTERNS, number_name
+
+if TYPE_CHECKING:  # pandas where a table is made: the Snakefile reads this module's design for every start
+    import pandas as pd
 
 #: Most combinations of options (variants with ``combine``) the study runs: each one costs a full design.
 MAX_COMBINATIONS = 5
@@ -217,6 +221,8 @@ def run_row(fit_row: dict, variant: str, description: str) -> dict:
 def run_table(rows) -> pd.DataFrame:
     """Rows of :func:`run_row` (or frames of them) as the tidy sensitivity table, sorted by (variant, v, λ,
     seed) in the order variants first appear.  Raises ValueError on a scenario that appears twice."""
+    import pandas as pd
+
     parts = [r if isinstance(r, pd.DataFrame) else pd.DataFrame([r]) for r in rows]
     if not parts:
         raise ValueError("the sensitivity table needs at least one row")
@@ -261,6 +267,8 @@ def summarise(table: pd.DataFrame, targets=PAPER_TARGETS) -> pd.DataFrame:
     :data:`SURFACE_SUMMARY`; their ``n_seeds`` holds the number of cells, ``v_kmh``/``lam`` the worst cell or
     the speed of a per-speed rms).
     """
+    import pandas as pd
+
     rows = []
     tmap = {(number_name(v), number_name(lam), q): (p, w) for v, lam, q, p, w in targets}
     for variant in dict.fromkeys(table["variant"]):
