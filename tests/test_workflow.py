@@ -323,9 +323,10 @@ def test_a_killed_run_resumes_to_the_same_bytes(small_runs, tmp_path):
     a, b = small_runs["2"] / "results", d / "results"
     files = sorted(p.relative_to(b) for p in b.rglob("*.parquet"))
     # the same files as the uninterrupted -j1 run of the same targets (runs, DAF and fits of the two samples'
-    # six speeds, the histories of the figure sample, lambda = 0.632, their irregularity tables, the reference)
+    # six speeds, the histories of the figure sample, lambda = 0.632, their irregularity tables, the reference,
+    # the model stage's time steps)
     j1 = small_runs["1"] / "results"
     assert files == sorted(p.relative_to(j1) for p in j1.rglob("*.parquet"))
-    assert len(files) == 3 * 12 + 6 + 4 + 1
+    assert len(files) == 3 * 12 + 6 + 4 + 1 + 1
     differ = [str(p) for p in files if (a / p).read_bytes() != (b / p).read_bytes()]
     assert not differ

@@ -237,7 +237,10 @@ def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None
         w2, vec = np.linalg.eigh(dense)
     else:
         op = LinearOperator((n, n), matvec=stiffness, dtype=float)
-        w2, vec = eigsh(op, k=n_modes, which="LA", tol=1e-10)
+        # a fixed start vector: ARPACK's own is random, and the stable step is written to the model stage's
+        # table (results/model/time_steps.parquet), which must not change from one run to the next
+        v0 = np.random.default_rng(20261215).standard_normal(n)
+        w2, vec = eigsh(op, k=n_modes, which="LA", tol=1e-10, v0=v0)
     w2 = np.maximum(w2, 0.0)
     cp = vec.T @ np.column_stack([damping(v) for v in vec.T])
     i_max = int(np.argmax(w2))
