@@ -178,3 +178,17 @@ def test_a_model_with_another_config_prepares_anew(model):
     assert other.prepared(full=False).cfg is cfg and model.prepared(full=False) is p
     assert prepared.run_args(other.prepared(full=False), 1.0, np.zeros(4), 1.0).active_w == 12.0
     assert prepared.run_args(p, 1.0, np.zeros(4), 1.0).active_w == 40.0
+
+
+def test_the_file_has_the_same_bytes_every_time(model, tmp_path):
+    """Two saves of the same prepared model, a second apart, give the same bytes (no time stamp in the
+    archive), and np.load reads it as any .npz."""
+    import time
+
+    a, b = tmp_path / "a.npz", tmp_path / "b.npz"
+    prepared.save(model.prepared(), a)
+    time.sleep(1.1)
+    prepared.save(model.prepared(), b)
+    assert a.read_bytes() == b.read_bytes()
+    with np.load(a) as z:
+        assert np.array_equal(z["start_q"], model.prepared().start_q)

@@ -370,7 +370,9 @@ def save(prep: Prepared, path) -> None:
     """Write ``prep`` (with its stable step and static start) as one ``.npz`` file at ``path`` (atomically:
     :func:`vtdaf.io.atomic_write`).  The config goes in as JSON with its hash, so :func:`load` can refuse a
     file made for another config."""
-    from vtdaf.io import atomic_write  # pandas: the job that writes the model has it loaded anyway
+    import zipfile
+
+    from vtdaf.io import atomic_write  # (pyarrow, which the writer has loaded anyway; the loader needs numpy only)
 
     if prep.stability is None or prep.start_q is None:
         raise ValueError("save: the prepared model needs its stable step and static start")
@@ -383,10 +385,13 @@ def save(prep: Prepared, path) -> None:
                   meta=np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8))
 
     def write(tmp):
-        buf = _io.BytesIO()
-        np.savez(buf, **arrays)
-        with open(tmp, "wb") as fh:
-            fh.write(buf.getvalue())
+        # np.savez's layout (one .npy per array in a zip), written here with a fixed member date: np.savez
+        # stamps the time of writing, and the same config should give the same bytes
+        with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_STORED) as zf:
+            for key, value in arrays.items():
+                buf = _io.BytesIO()
+                np.lib.format.write_array(buf, np.asanyarray(value), allow_pickle=False)
+                zf.writestr(zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0)), buf.getvalue())
 
     atomic_write(path, write)
 
