@@ -1,0 +1,170 @@
+"""A measured vertical-profile record of a line (issue 13, item 1: reading and checking it).
+
+Track-recording cars measure the vertical profile (longitudinal level) of a rail every few decimetres along
+the line.  :func:`read_record` reads such a record from CSV or Parquet (a position column in metres and a
+profile column, millimetres by default), checks it and puts it on a uniform grid:
+
+* positions must increase strictly;
+* the spacing must be uniform within ``spacing_tolerance`` (relative, against the median spacing); within it
+  the record is resampled (linear interpolation) onto the grid of ``dx_m`` (the model's ``irregularity.dx_m``
+  when given, else the median spacing), beyond it the record is refused;
+* gaps, NaN values or a missing stretch (a spacing above 1.5 times the median), longer than ``max_gap_m``
+  are refused; shorter ones are bridged linearly and reported in :attr:`Record.notes`;
+* a profile whose rms looks like the other unit (a record in metres read as millimetres: rms below 0.01 mm;
+  in millimetres read as metres: rms above 0.05 m) is refused, naming ``--unit``;
+* a record shorter than twice ``longest_wavelength_m`` (the band's long end) is refused.
+
+Every refusal is one :class:`RecordError` whose message names the file, the check, the place and what is
+allowed.  A second rail (``second_z_column``) is averaged with the first (``rails="average"``, the
+centre-line profile the one-rail model carries) or kept apart (``rails="separate"``: ``z_m`` is the first
+rail's, ``z2_m`` the second's).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+#: Profile units a record may be in, and their factor to metres.
+UNITS = {"mm": 1e-3, "m": 1.0}
+#: A spacing this many times the median marks a missing stretch (a gap) rather than uneven sampling.
+GAP_FACTOR = 1.5
+#: rms [m] below which a profile read as millimetres is taken to be in metres (0.01 mm: far smoother than
+#: any measured track, whose vertical profile has an rms of 0.3-5 mm), and above which a profile read as
+#: metres is taken to be in millimetres (50 mm: no track in service).
+RMS_MIN_M, RMS_MAX_M = 1e-5, 0.05
+
+
+class RecordError(ValueError):
+    """A record that cannot be used as it is; the message names the file, the check and what is allowed."""
+
+
+@dataclass
+class Record:
+    """A checked record on a uniform grid: ``x_m`` [m] from the record's first position every ``dx_m`` [m],
+    ``z_m`` the vertical profile [m] (``z2_m`` the second rail's with ``rails="separate"``), and ``notes``:
+    what was done to it (gaps bridged, resampling)."""
+
+    path: str
+    x_m: np.ndarray
+    z_m: np.ndarray
+    dx_m: float
+    z2_m: np.ndarray | None = None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def length_m(self) -> float:
+        return float(self.x_m[-1] - self.x_m[0])
+
+
+def _read_columns(path: Path, columns: list[str]) -> dict[str, np.ndarray]:
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        import pandas as pd
+
+        try:
+            df = pd.read_csv(path)
+        except (OSError, ValueError) as exc:
+            raise RecordError(f"{path}: not a readable CSV file ({exc})") from None
+    elif suffix in (".parquet", ".pq"):
+        import pandas as pd
+
+        try:
+            df = pd.read_parquet(path)
+        except (OSError, ValueError) as exc:
+            raise RecordError(f"{path}: not a readable Parquet file ({exc})") from None
+    else:
+        raise RecordError(f"{path}: a record is a .csv or .parquet file, got {suffix or 'no suffix'!r}")
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise RecordError(f"{path}: no column {', '.join(map(repr, missing))}; the file has "
+                          f"{', '.join(map(repr, df.columns))} (name them with --x-column / --z-column)")
+    out = {}
+    for c in columns:
+        try:
+            out[c] = df[c].to_numpy(dtype=float)
+        except (TypeError, ValueError):
+            raise RecordError(f"{path}: column {c!r} is not numeric") from None
+    return out
+
+
+def read_record(path, *, x_column: str = "position_m", z_column: str = "profile_mm", unit: str = "mm",
+                second_z_column: str | None = None, rails: str = "average", dx_m: float | None = None,
+                spacing_tolerance: float = 0.01, max_gap_m: float = 1.0,
+                longest_wavelength_m: float = 200.0) -> Record:
+    """Read, check and grid a measured profile record (module docstring for every check).
+
+    ``unit`` is the profile columns' unit (``mm`` or ``m``); positions are in metres.  ``dx_m`` [m] is the grid
+    of the result (the record's median spacing when None).  ``spacing_tolerance`` [-] bounds the spacings'
+    relative deviation from their median; ``max_gap_m`` [m] is the longest gap bridged;
+    ``longest_wavelength_m`` [m] the band's long end (the record must be at least twice as long).
+    """
+    path = Path(path)
+    if unit not in UNITS:
+        raise RecordError(f"{path}: --unit must be one of {', '.join(UNITS)}, got {unit!r}")
+    if rails not in ("average", "separate"):
+        raise RecordError(f"{path}: rails must be 'average' or 'separate', got {rails!r}")
+    for name, value in (("spacing_tolerance", spacing_tolerance), ("max_gap_m", max_gap_m),
+                        ("longest_wavelength_m", longest_wavelength_m)):
+        if not np.isfinite(value) or value <= 0:
+            raise RecordError(f"{path}: {name} must be > 0, got {value!r}")
+    cols = [x_column, z_column] + ([second_z_column] if second_z_column else [])
+    data = _read_columns(path, cols)
+    x = data[x_column]
+    if x.size < 3:
+        raise RecordError(f"{path}: {x.size} rows; a record needs at least 3")
+    if not np.all(np.isfinite(x)):
+        k = int(np.flatnonzero(~np.isfinite(x))[0])
+        raise RecordError(f"{path}: position {x_column!r} is not finite in row {k}")
+    step = np.diff(x)
+    if np.any(step <= 0):
+        k = int(np.flatnonzero(step <= 0)[0])
+        raise RecordError(f"{path}: positions must increase; row {k + 1} ({x[k + 1]:g} m) follows {x[k]:g} m")
+    h = float(np.median(step))
+    gap_step = step > GAP_FACTOR * h
+    regular = step[~gap_step]
+    dev = float(np.max(np.abs(regular / h - 1.0))) if regular.size else 0.0
+    if dev > spacing_tolerance:
+        k = int(np.flatnonzero(~gap_step)[np.argmax(np.abs(regular / h - 1.0))])
+        raise RecordError(f"{path}: spacing not uniform: {step[k]:g} m at {x[k]:g} m against the median {h:g} m "
+                          f"({100 * dev:.2g} %; allowed {100 * spacing_tolerance:.2g} %, spacing_tolerance)")
+    notes = []
+    profiles = [data[z_column]] + ([data[second_z_column]] if second_z_column else [])
+    # gaps: NaN runs and missing stretches, each as the distance between the finite samples around it
+    finite = np.all([np.isfinite(z) for z in profiles], axis=0)
+    if not finite.any():
+        raise RecordError(f"{path}: no finite profile value")
+    xf = x[finite]
+    if not finite[0] or not finite[-1]:
+        notes.append(f"record trimmed to its finite ends {xf[0]:g}-{xf[-1]:g} m")
+    holes = np.diff(xf)
+    for k in np.flatnonzero(holes > GAP_FACTOR * h):
+        if holes[k] > max_gap_m:
+            raise RecordError(f"{path}: a gap of {holes[k]:g} m from {xf[k]:g} m to {xf[k + 1]:g} m; gaps up to "
+                              f"max_gap_m = {max_gap_m:g} m are bridged, longer ones refused")
+        notes.append(f"gap of {holes[k]:g} m at {xf[k]:g} m bridged linearly")
+    length = float(xf[-1] - xf[0])
+    if length < 2.0 * longest_wavelength_m:
+        raise RecordError(f"{path}: {length:g} m long; the band up to {longest_wavelength_m:g} m needs a record of "
+                          f"at least {2 * longest_wavelength_m:g} m (twice the longest wavelength)")
+    grid_dx = h if dx_m is None else float(dx_m)
+    if not np.isfinite(grid_dx) or grid_dx <= 0:
+        raise RecordError(f"{path}: dx_m must be > 0, got {dx_m!r}")
+    n = int(np.floor(length / grid_dx * (1 + 1e-12))) + 1
+    grid = xf[0] + grid_dx * np.arange(n)
+    if dx_m is not None and not np.isclose(grid_dx, h, rtol=1e-9):
+        notes.append(f"resampled from {h:g} m to {grid_dx:g} m (linear)")
+    z_grid = [np.interp(grid, xf, z[finite]) * UNITS[unit] for z in profiles]
+    rms = float(np.sqrt(np.mean((z_grid[0] - z_grid[0].mean()) ** 2)))
+    if unit == "mm" and rms < RMS_MIN_M:
+        raise RecordError(f"{path}: the profile's rms is {rms * 1e3:.3g} mm read as millimetres, far below any "
+                          f"track's: is it in metres? (--unit m)")
+    if unit == "m" and rms > RMS_MAX_M:
+        raise RecordError(f"{path}: the profile's rms is {rms:.3g} m read as metres, far above any track's: "
+                          f"is it in millimetres? (--unit mm)")
+    if second_z_column and rails == "average":
+        notes.append(f"the two rails ({z_column!r}, {second_z_column!r}) averaged")
+        return Record(str(path), grid, 0.5 * (z_grid[0] + z_grid[1]), grid_dx, notes=notes)
+    return Record(str(path), grid, z_grid[0], grid_dx, z2_m=z_grid[1] if second_z_column else None, notes=notes)
