@@ -101,3 +101,27 @@ def test_a_second_rail_is_averaged_or_kept(good, tmp_path):
     assert np.allclose(avg.z_m, 2.0 * _profile_mm(x) * 1e-3, rtol=0, atol=1e-15) and "averaged" in avg.notes[0]
     sep = read_record(path, z_column="left_mm", second_z_column="right_mm", rails="separate")
     assert np.allclose(sep.z2_m, 3.0 * sep.z_m, rtol=1e-12, atol=0)
+
+
+def test_the_band_limit_is_zero_phase_with_the_documented_gain():
+    """band_limit on sines, 20 km at 0.25 m: a linear trend is removed exactly; at the band edges (1.5 m and
+    120 m) a sine keeps half its amplitude (the Butterworth's -3 dB point, applied twice), inside the band it
+    passes within 1e-3, far outside it is gone, and the output is in phase with the input (zero phase); the
+    documented gain (band_limit_gain) says the same."""
+    from vtdaf.inspection.records import band_limit, band_limit_gain
+
+    dx, lo, hi = 0.25, 1.5, 120.0
+    x = dx * np.arange(80001)
+    mid = slice(20000, 60001)                       # 5 km from either end: the transients have died out
+    ramp = band_limit(1e-3 + 2e-6 * x, dx, lo, hi)
+    assert np.max(np.abs(ramp)) < 1e-15
+    for wl, gain in ((lo, 0.5), (hi, 0.5), (12.0, 1.0), (600.0, 0.0), (0.6, 0.0)):
+        z = 1e-3 * np.sin(2 * np.pi * x / wl)
+        out = band_limit(z, dx, lo, hi)
+        # amplitude and phase by least squares on sin and cos over the middle
+        basis = np.column_stack([np.sin(2 * np.pi * x[mid] / wl), np.cos(2 * np.pi * x[mid] / wl)])
+        a, b = np.linalg.lstsq(basis, out[mid], rcond=None)[0] / 1e-3
+        assert abs(a - gain) < 2e-3 and abs(b) < 1e-3, (wl, a, b)
+        assert abs(band_limit_gain(1.0 / wl, dx, lo, hi)[0] - gain) < 2e-3
+    with pytest.raises(RecordError, match="band 0.4-120 m: need 0 < LOW < HIGH and LOW above two samples"):
+        band_limit(x, dx, 0.4, hi)

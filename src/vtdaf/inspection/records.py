@@ -168,3 +168,44 @@ def read_record(path, *, x_column: str = "position_m", z_column: str = "profile_
         notes.append(f"the two rails ({z_column!r}, {second_z_column!r}) averaged")
         return Record(str(path), grid, 0.5 * (z_grid[0] + z_grid[1]), grid_dx, notes=notes)
     return Record(str(path), grid, z_grid[0], grid_dx, z2_m=z_grid[1] if second_z_column else None, notes=notes)
+
+
+# --- detrending and band-limiting ------------------------------------------------------------------------
+
+#: Order of the Butterworth band-pass of :func:`band_limit` (applied forward and backward: twice this order).
+FILTER_ORDER = 4
+
+
+def _band_sos(dx_m: float, low_m: float, high_m: float, order: int):
+    from scipy.signal import butter
+
+    fs = 1.0 / dx_m
+    lo, hi = 1.0 / high_m, 1.0 / low_m
+    if not (0.0 < low_m < high_m) or hi >= 0.5 * fs:
+        raise RecordError(f"band {low_m:g}-{high_m:g} m: need 0 < LOW < HIGH and LOW above two samples "
+                          f"({2 * dx_m:g} m at {dx_m:g} m spacing)")
+    return butter(order, [lo, hi], btype="bandpass", fs=fs, output="sos")
+
+
+def band_limit_gain(n_per_m, dx_m: float, low_m: float, high_m: float, order: int = FILTER_ORDER) -> np.ndarray:
+    """Transfer function of :func:`band_limit` at spatial frequencies ``n_per_m`` [1/m]: real and >= 0 (zero
+    phase), ``|B(n)|^2`` of the digital Butterworth band-pass ``B`` of ``order`` between 1/``high_m`` and
+    1/``low_m``, designed by the bilinear transform with prewarping (scipy.signal.butter), so that
+    ``|B| = 1/sqrt(2)`` and the gain is exactly 1/2 at both band edges and 1 at their geometric centre of
+    the prewarped frequencies."""
+    from scipy.signal import sosfreqz
+
+    sos = _band_sos(dx_m, low_m, high_m, order)
+    _, h = sosfreqz(sos, worN=np.atleast_1d(np.asarray(n_per_m, dtype=float)), fs=1.0 / dx_m)
+    return np.abs(h) ** 2
+
+
+def band_limit(z_m: np.ndarray, dx_m: float, low_m: float, high_m: float, order: int = FILTER_ORDER) -> np.ndarray:
+    """The profile ``z_m`` [m] (sampled every ``dx_m`` [m]) detrended (its least-squares line removed) and
+    band-limited to wavelengths ``low_m``-``high_m`` [m] without phase shift: the Butterworth band-pass run
+    forward and backward (scipy.signal.sosfiltfilt, odd extension at the ends), transfer function
+    :func:`band_limit_gain`.  Within about ``high_m`` of either end the ends' transients remain."""
+    from scipy.signal import detrend, sosfiltfilt
+
+    z = detrend(np.asarray(z_m, dtype=float), type="linear")
+    return sosfiltfilt(_band_sos(dx_m, low_m, high_m, order), z)
