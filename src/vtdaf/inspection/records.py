@@ -60,23 +60,18 @@ class Record:
 
 
 def _read_columns(path: Path, columns: list[str]) -> dict[str, np.ndarray]:
+    import pandas as pd
+
     suffix = path.suffix.lower()
-    if suffix == ".csv":
-        import pandas as pd
-
-        try:
-            df = pd.read_csv(path)
-        except (OSError, ValueError) as exc:
-            raise RecordError(f"{path}: not a readable CSV file ({exc})") from None
-    elif suffix in (".parquet", ".pq"):
-        import pandas as pd
-
-        try:
-            df = pd.read_parquet(path)
-        except (OSError, ValueError) as exc:
-            raise RecordError(f"{path}: not a readable Parquet file ({exc})") from None
-    else:
+    readers = {".csv": ("CSV", pd.read_csv), ".parquet": ("Parquet", pd.read_parquet),
+               ".pq": ("Parquet", pd.read_parquet)}
+    if suffix not in readers:
         raise RecordError(f"{path}: a record is a .csv or .parquet file, got {suffix or 'no suffix'!r}")
+    kind, read = readers[suffix]
+    try:
+        df = read(path)
+    except (OSError, ValueError) as exc:
+        raise RecordError(f"{path}: not a readable {kind} file ({exc})") from None
     missing = [c for c in columns if c not in df.columns]
     if missing:
         raise RecordError(f"{path}: no column {', '.join(map(repr, missing))}; the file has "

@@ -20,7 +20,7 @@ from vtdaf.model.prepared import (BLOWUP_M, KMH, START_HALF_STEP_M, DynamicRun, 
 from vtdaf.model.system import (TrackSystem, assemble, rail_load_vector, stable_time_step, static_solve,
                                 stress_influence_lines, stress_influence_modes)
 from vtdaf.model.track import TrackModel, build_track
-from vtdaf.model.vehicle import HalfCar, half_car, static_state
+from vtdaf.model.vehicle import HalfCar, half_car
 
 @dataclass
 class Model:
@@ -263,8 +263,7 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
     cfg, car, track = model.cfg, model.car, model.track
     t0 = time.perf_counter()
     speed = v_kmh * KMH
-    run = cfg.solver.run_length_m if run_length_m is None else run_length_m
-    n_steps = int(round(run / (speed * dt_s)))
+    n_steps = prep_mod.n_steps_of(cfg, v_kmh, dt_s, run_length_m)
     ramp = cfg.solver.ramp_length_m
     mon = prep_mod.monitored_fasteners(model.prepared(full=False), monitored, label)
     state = initial_state(model, profile_x0, profile_dx, profile, speed, ramp)
