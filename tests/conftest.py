@@ -1,10 +1,29 @@
-"""Shared helpers of the engine tests (tests/test_engine_*.py).
+"""What the tests share: the engine helpers, the small grid's one run, the test groups and markers.
 
+**Engine helpers** (tests/test_engine_*.py).
 ``engine_cfg`` builds a short-track configuration; ``kernel_run`` calls the production kernel
 ``kernels.run_kernel`` with the arguments ``simulate.kernel_args`` builds, as ``simulate.run_dynamic`` does,
 but integrates the caller's state arrays in place (``run_dynamic`` copies them), so that a test can read the
 final state: body displacements, the rail's deflected shape, slab and base modal coordinates.
+
+**The small grid** (``small_grid``, ``shared_small_grid``): tests/workflow_small.yaml through ``snakemake -j2``
+once per session, shared by the xdist workers, for every test that only reads its outputs (tests/
+test_workflow.py, and tests/test_slurm.py as the local run the cluster's bytes are compared with); its wall
+time scales the Slurm test's time limit.
+
+**Groups and markers.**  pyproject.toml runs the suite on two pytest-xdist workers (``-n 2 --dist
+loadgroup``).  Every test module is one group, so that a module's fixtures are built once, on one worker,
+and the costliest groups are handed out first, so that neither worker is left with a long tail.  The markers ``workflow`` (runs Snakemake),
+``slurm`` (needs the test cluster) and ``slow`` (a study of many samples) select or skip them: ``pytest -m
+"not workflow and not slurm and not slow"`` is the fast loop of the unit tests (README, "Run the tests").
 """
+
+import fcntl
+import json
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -52,3 +71,85 @@ def engine_cfg():
 @pytest.fixture(scope="session")
 def kernel_run():
     return _kernel_run
+
+
+# --- the small grid, once a session ----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SmallGrid:
+    """The small grid's run: its working directory (``results/``, ``logs/``, ``benchmarks/`` below it) and
+    the wall time of ``snakemake -j2`` [s] on this machine, in this session."""
+
+    dir: Path
+    wall_s: float
+
+
+def shared_small_grid(tmp_path_factory, worker_id="master"):
+    """tests/workflow_small.yaml run with -j2 once a session, whichever worker asks first: the others wait for
+    it (a lock file in the session's temporary root, which every xdist worker shares) and read the same
+    directory.  Tests may add files to it (a report, a forced rerun of one scenario that writes the same bytes)
+    but never change a file's bytes."""
+    from workflow_helpers import SMALL, SMALL_GRID_HANG_S, snakemake
+
+    root = tmp_path_factory.getbasetemp()
+    root = root.parent if worker_id != "master" else root
+    d, done = root / "small_grid", root / "small_grid.json"
+    with open(root / "small_grid.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, also when the run fails
+        if not done.exists():
+            shutil.rmtree(d, ignore_errors=True)  # a failed run of another worker: run again
+            d.mkdir()
+            t0 = time.monotonic()
+            r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-j2", timeout=SMALL_GRID_HANG_S)
+            wall = time.monotonic() - t0
+            assert r.returncode == 0, r.stderr[-5000:]
+            done.write_text(json.dumps({"wall_s": wall, "worker": worker_id}))
+    return SmallGrid(d, json.loads(done.read_text())["wall_s"])
+
+
+@pytest.fixture(scope="session")
+def small_grid(tmp_path_factory, worker_id):
+    """The session's one run of the small grid (``shared_small_grid``)."""
+    return shared_small_grid(tmp_path_factory, worker_id)
+
+
+# --- groups, order and the time report -------------------------------------------------------------------
+
+# The groups handed out first, costliest first (docs/benchmarks.md, "Test suite"); the others follow in
+# collection order.  xdist gives the first worker the first group and the second the second, then one more
+# each: the small grid (built by test_workflow's first test) and the Slurm run, which waits on the cluster's
+# status polls most of its time, start together on the two workers.
+FIRST_GROUPS = ("test_workflow", "test_slurm", "test_site", "test_calibration", "test_calibration_workflow",
+                "test_sensitivity")
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Give every test the group of its module unless it names one, and put the costliest groups first.
+    tryfirst: before pytest-xdist reads the groups."""
+    def group(item):
+        marks = list(item.iter_markers("xdist_group"))
+        if marks:
+            return marks[0].args[0] if marks[0].args else marks[0].kwargs.get("name", "default")
+        name = Path(str(item.fspath)).stem
+        item.add_marker(pytest.mark.xdist_group(name))
+        return name
+
+    # within a group, the tests that read the small grid come first, so that its run starts at once
+    rank = {name: k for k, name in enumerate(FIRST_GROUPS)}
+    keyed = [(rank.get(group(item), len(rank)), "small_grid" not in item.fixturenames, k, item)
+             for k, item in enumerate(items)]
+    items[:] = [item for *_, item in sorted(keyed, key=lambda t: t[:3])]
+
+
+def pytest_terminal_summary(terminalreporter):
+    """Print what tests recorded as ``record_property("timing", line)``: the Slurm part's local and cluster
+    times, among others.  A test on an xdist worker cannot write to the terminal itself; its report's
+    properties reach the controlling process."""
+    lines = [value for reports in terminalreporter.stats.values() for rep in reports
+             for key, value in getattr(rep, "user_properties", ())
+             if key == "timing" and getattr(rep, "when", "call") == "call"]
+    if lines:
+        terminalreporter.section("where the time goes")
+        for line in lines:
+            terminalreporter.write_line(line)

@@ -167,6 +167,7 @@ def _init():
     _TRUTH = _truth()
 
 
+@pytest.mark.slow
 def test_known_values_recovered_within_two_standard_errors(monkeypatch):
     # Two fresh processes with one BLAS thread each (set for the children only): the models are small, and
     # forked children that inherit the parent's BLAS thread pool take six times as long, fighting for the cores.

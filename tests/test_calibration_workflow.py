@@ -151,6 +151,7 @@ def test_a_bad_calibration_section_is_refused_naming_the_key(tmp_path, monkeypat
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_the_workflow_stops_on_a_bad_calibration_section_with_one_line(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump({"calibration": {"free": ["subgrade.stiffness_N_m2=3e8:1e8"]}}))
@@ -242,6 +243,7 @@ def calibration_runs(tmp_path_factory):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_the_calibration_target_writes_its_files_and_recovers_the_known_values(calibration_runs):
     d = calibration_runs["2"]
     cal = d / "results/calibration"
@@ -279,6 +281,7 @@ def test_the_calibration_target_writes_its_files_and_recovers_the_known_values(c
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_the_overlay_stacks_to_the_estimates(calibration_runs):
     cal = calibration_runs["2"] / "results/calibration"
     overlay = cal / "overlay.yaml"
@@ -294,6 +297,7 @@ def test_the_overlay_stacks_to_the_estimates(calibration_runs):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_the_residual_table_holds_predict_at_the_overlay_and_at_the_config(calibration_runs):
     cal = calibration_runs["2"] / "results/calibration"
     res = pd.read_parquet(cal / "residuals.parquet")
@@ -321,6 +325,7 @@ def test_the_residual_table_holds_predict_at_the_overlay_and_at_the_config(calib
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_j1_and_j2_write_identical_calibration_files(calibration_runs):
     a, b = (calibration_runs[j] / "results/calibration" for j in ("2", "1"))
     assert sorted(p.name for p in b.iterdir()) == OUTPUTS
@@ -329,6 +334,7 @@ def test_j1_and_j2_write_identical_calibration_files(calibration_runs):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_the_default_target_runs_no_calibration_rule(tmp_path):
     r = snakemake("--directory", str(tmp_path), "-n", "--quiet", "rules")
     assert r.returncode == 0, r.stderr[-3000:]
@@ -343,6 +349,7 @@ def test_the_default_target_runs_no_calibration_rule(tmp_path):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_calibrated_grid_dry_runs_the_grid_under_the_overlay_elsewhere(calibration_runs, tmp_path):
     d = tmp_path / "run"
     shutil.copytree(calibration_runs["2"], d, symlinks=True)

@@ -204,6 +204,7 @@ needs_snakemake = pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snake
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_dry_run_counts_jobs_and_sensitivity_is_not_in_all(tmp_path):
     r = _snakemake("--directory", str(tmp_path), "-n", "--quiet", "rules", "--", "sensitivity")
     assert r.returncode == 0, r.stderr
@@ -219,6 +220,7 @@ def test_dry_run_counts_jobs_and_sensitivity_is_not_in_all(tmp_path):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_a_bad_variant_key_stops_the_workflow(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump({"sensitivity": {"variants": {"oops": {"description": "x",
@@ -230,6 +232,7 @@ def test_a_bad_variant_key_stops_the_workflow(tmp_path):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_small_sensitivity_run(tmp_path):
     from vtdaf.figures import is_blank
 

@@ -91,6 +91,7 @@ def test_a_bad_site_section_is_refused_naming_the_key(tmp_path, monkeypatch, ove
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_the_workflow_stops_on_a_bad_site_section_with_one_line(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump({"site": {"records": {"example_line": {"path": "nowhere.csv"}}}}))
@@ -253,6 +254,7 @@ def site_runs(tmp_path_factory):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_the_site_target_writes_every_table_with_units(site_runs):
     from vtdaf.figures import is_blank
 
@@ -280,6 +282,7 @@ def test_the_site_target_writes_every_table_with_units(site_runs):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_the_site_tables_hold_the_librarys_numbers(site_runs, tmp_path):
     from vtdaf.inspection.design import design_daf, load_coefficients
     from vtdaf.stats.extremes import fit_gumbel_lsq, gumbel_ppf
@@ -320,6 +323,7 @@ def test_the_site_tables_hold_the_librarys_numbers(site_runs, tmp_path):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_j1_and_j2_write_identical_site_tables(site_runs):
     a, b = (site_runs[j] / "results/site" for j in ("2", "1"))
     files = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
@@ -329,6 +333,7 @@ def test_j1_and_j2_write_identical_site_tables(site_runs):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_a_run_5kmh_reference_runs_over_the_same_stretch(site_runs, tmp_path):
     """daf.reference = run_5kmh: σ0 of a stretch's sample is a 5 km/h run over that stretch (rule
     site_reference), the sample again bit for bit run_on_profile's."""
@@ -355,6 +360,7 @@ def test_a_run_5kmh_reference_runs_over_the_same_stretch(site_runs, tmp_path):
 
 
 @needs_snakemake
+@pytest.mark.workflow
 def test_the_default_target_runs_no_site_rule(tmp_path):
     r = snakemake("--directory", str(tmp_path), "-n", "--quiet", "rules")
     assert r.returncode == 0, r.stderr[-3000:]

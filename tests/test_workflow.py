@@ -13,12 +13,12 @@ from vtdaf import workflow_support as ws
 from vtdaf.io import read_metadata, read_units
 from vtdaf.model.params import SPEC
 
-from workflow_helpers import SNAKEMAKE, snakemake
+from workflow_helpers import SMALL, SNAKEMAKE, snakemake, time_limit
 
 ROOT = Path(__file__).resolve().parents[1]
-SMALL = ROOT / "tests" / "workflow_small.yaml"
 
-pytestmark = pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snakemake is not installed beside python")
+pytestmark = [pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snakemake is not installed beside python"),
+              pytest.mark.workflow]
 
 
 
@@ -138,19 +138,16 @@ def test_wildcards_accept_only_canonical_names():
 # --- the small real run -------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def small_runs(tmp_path_factory):
-    """The small grid run with -j2, then from scratch with -j1 in another directory, for the per-scenario
-    stages of four scenarios (their irregularity, runs, reference, DAF and fits: every kind of per-scenario
-    file, at a quarter of the cost of the whole grid a second time)."""
-    out = {}
+def small_runs(small_grid, tmp_path_factory):
+    """The small grid run with -j2 (the session's one run, conftest.small_grid), then from scratch with -j1 in
+    another directory, for the per-scenario stages of four scenarios (their irregularity, runs, reference,
+    DAF and fits: every kind of per-scenario file, at a quarter of the cost of the whole grid a second time)."""
     subset = [f"results/{stage}/v{v}_lam{lam}_s0.parquet" for stage in ("runs", "daf", "fits")
               for v in (200, 400) for lam in (0.632, 0.99)]
-    for jobs, targets in (("2", []), ("1", subset)):
-        d = tmp_path_factory.mktemp(f"wf_j{jobs}")
-        r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-j", jobs, *targets)
-        assert r.returncode == 0, r.stderr[-5000:]
-        out[jobs] = d
-    return out
+    d = tmp_path_factory.mktemp("wf_j1")
+    r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-j1", *subset)
+    assert r.returncode == 0, r.stderr[-5000:]
+    return {"2": small_grid.dir, "1": d, "wall_s": small_grid.wall_s}
 
 
 def test_every_stage_and_figure(small_runs):
@@ -305,7 +302,9 @@ def test_a_killed_run_resumes_to_the_same_bytes(small_runs, tmp_path):
     proc = subprocess.Popen([*cmd, *targets], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     runs = d / "results" / "runs"
-    deadline = time.monotonic() + 300
+    # the first run file comes after the model, the reference and one irregularity sample: a fraction of the
+    # whole grid's wall (k = 2 over that wall, at least 120 s)
+    deadline = time.monotonic() + time_limit(small_runs["wall_s"], 2, 120)
     while time.monotonic() < deadline and not any(runs.glob("*.parquet")) and proc.poll() is None:
         time.sleep(0.05)
     assert proc.poll() is None, "the run ended before it could be interrupted"
