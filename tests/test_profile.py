@@ -226,8 +226,9 @@ def test_stretch_for_model_slices_or_interpolates():
 
 def test_predict_from_a_record_gives_phi_at_lambda_and_interval_ends(rec4k, capsys):
     p, _, _ = rec4k
+    # the whole band's λ (the default reading is λ at the speed, tests/test_effective_lambda.py)
     code, out, err = _main(capsys, "predict", "--profile", p, "--speed", 350, "--p", 0.95, "--coefficients",
-                           "paper", "--json")
+                           "paper", "--json", "--lambda-reading", "whole")
     assert code == 0
     d = json.loads(out)
     coef = load_coefficients("paper")
@@ -240,7 +241,8 @@ def test_predict_from_a_record_gives_phi_at_lambda_and_interval_ends(rec4k, caps
 def test_predict_warns_beyond_the_fitted_lambda_range(tmp_path, capsys):
     p = tmp_path / "rough.csv"
     _record(p, length_m=3000.0, lam=0.995, seed=1)
-    code, out, err = _main(capsys, "predict", "--profile", p, "--speed", 300, "--coefficients", "paper", "--json")
+    code, out, err = _main(capsys, "predict", "--profile", p, "--speed", 300, "--coefficients", "paper", "--json",
+                           "--lambda-reading", "whole")
     assert code == 0
     d = json.loads(out)
     assert d["lam"] > 0.99 and d["extrapolated"] is True

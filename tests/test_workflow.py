@@ -65,7 +65,7 @@ def test_dry_run_of_the_paper_grid_lists_all_132_runs(tmp_path):
 
 
 def test_slurm_profile_groups_the_paper_grid_into_six_cluster_jobs(tmp_path):
-    """profiles/slurm (dry run, no cluster needed): the 197 jobs of the paper grid go out as 6 cluster jobs,
+    """profiles/slurm (dry run, no cluster needed): the 199 jobs of the paper grid go out as 6 cluster jobs,
     the prepared model with the reference, four groups of three irregularity samples (each sample's 11
     scenario runs, its DAF and fit jobs), and the study stage; only the target rule `all` is local."""
     r = subprocess.run([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--profile", "profiles/slurm", "--directory",
@@ -75,7 +75,7 @@ def test_slurm_profile_groups_the_paper_grid_into_six_cluster_jobs(tmp_path):
     groups = re.findall(r"\] Group job (\w+) \(jobs in", log)
     assert sorted(groups) == ["prep", "sim", "sim", "sim", "sim", "study"], groups
     assert re.findall(r"^(?:local)?rule (\w+):$", log, flags=re.M) == ["all"]
-    assert re.search(r"^total\s+198$", log, flags=re.M)
+    assert re.search(r"^total\s+200$", log, flags=re.M)  # with rule all; the DAF's wavelengths added 2
 
 
 def test_every_history_on_request_and_a_bad_switch(tmp_path):
@@ -163,7 +163,8 @@ def test_every_stage_and_figure(small_runs):
     assert histories == sorted(f"v{v:g}_lam0.632_s0.parquet" for v in cfg["grid"]["speeds_kmh"])
     assert (d / "results/reference/quasi_static.parquet").exists()
     figures = sorted((d / "results/figures").glob("*.png"))
-    assert [f.name[:5] for f in figures] == ["desig", "diagn"] + [f"fig{k:02d}" for k in range(2, 14)] + ["surfa"]
+    assert [f.name[:5] for f in figures] == ["daf_w", "desig", "diagn"] + [f"fig{k:02d}" for k in range(2, 14)] + \
+        ["surfa"]
     for f in figures:
         assert not is_blank(f), f.name
     comparison = (d / "results/tables/paper_comparison.csv").read_text()
@@ -205,7 +206,8 @@ def test_vector_formats_are_written_beside_the_same_pngs(small_runs, tmp_path):
     assert "rule dynamics:" not in r.stdout + r.stderr
     figures = d / "results/figures"
     pngs = sorted(figures.glob("*.png"))
-    assert len(pngs) == 15  # Figs. 2-13 one file each (8 and 9, 10 and 11 apart), design, diagnosis, surface
+    assert len(pngs) == 16  # Figs. 2-13 one file each (8 and 9, 10 and 11 apart), design, diagnosis, surface,
+    # the DAF's wavelengths
     for png in pngs:
         pdf, svg = png.with_suffix(".pdf").read_bytes(), png.with_suffix(".svg").read_bytes()
         assert pdf.startswith(b"%PDF-") and b"<svg" in svg, png.name

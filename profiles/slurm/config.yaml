@@ -143,6 +143,8 @@ groups:
   diagnosis: study
   diagnosis_spectra: study
   fig_diagnosis: study
+  daf_wavelengths: study
+  fig_daf_wavelengths: study
   # `snakemake site`: the runs over a record's stretches in batches (each run, with its reference run where
   # daf.reference is run_5kmh, is a component of its own), and a record's fits, comparison and figure in one
   # job.  The stretches' checkpoint stays a cluster job of its own: the jobs after it are known only once it

@@ -111,6 +111,27 @@ def _add_record_options(p, *, positional: bool) -> None:
                    help="allowed relative deviation of the spacing from its median (default 0.01)")
 
 
+def _add_level_option(p) -> None:
+    p.add_argument("--level", default="octave", metavar="octave|whole|LAMBDA",
+                   help="the level of the short waves a record lacks, for lambda at a speed: its shortest "
+                        "octave's (default), its whole band's, or a lambda in [0, 1)")
+
+
+def _check_level(args) -> None:
+    """A bad ``--level`` fails before the record is read or a model built."""
+    from vtdaf.inspection.effective_lambda import LEVELS, unmeasured_level
+
+    if args.level not in LEVELS:
+        unmeasured_level(args.level, None, None)
+
+
+def _effective(args, spec, cfg, speeds):
+    """λ for the DAF of the record at each speed (:func:`vtdaf.inspection.effective_lambda.record_effective_lambdas`)."""
+    from vtdaf.inspection.effective_lambda import record_effective_lambdas
+
+    return record_effective_lambdas(spec, cfg, speeds, level=args.level, confidence=getattr(args, "confidence", 0.95))
+
+
 def _record(args, cfg, path, *, fitted: bool):
     """The record of ``path`` read as ``args`` say, made ready for the fit
     (:func:`vtdaf.inspection.line_profile.load_record`).  ``fitted``: λ is fitted over the record's band, which
@@ -222,6 +243,7 @@ def _cmd_profile(args) -> int:
     from vtdaf import io
     from vtdaf.inspection.line_profile import WINDOW_M, profile_report, report_tables
 
+    _check_level(args)
     cfg, path = _config(args)
     log = sys.stderr
     spec = _record(args, cfg, args.file, fitted=True)
@@ -230,7 +252,11 @@ def _cmd_profile(args) -> int:
                             step_m=args.step_m, confidence=args.confidence)
     for w in report.warnings:
         print(f"vtdaf: warning: {w}", file=log)
-    text = json.dumps(report.as_json(), allow_nan=False) if args.json else None  # before any file is written
+    effective = _effective(args, spec, cfg, args.speed) if args.speed else []
+    widened = _widened(spec, report)
+    as_json = {**report.as_json(), "lam_ci_widened": list(widened[:2]), "lam_ci_method": widened[3],
+               "effective": [e.as_dict() for e in effective]}
+    text = json.dumps(as_json, allow_nan=False) if args.json else None  # before any file is written
     if args.out:
         out = Path(args.out)
         stem = Path(spec.record.path).stem
@@ -247,11 +273,19 @@ def _cmd_profile(args) -> int:
     if text is not None:
         print(text)
         return 0
-    _print_profile(report, cfg)
+    _print_profile(report, cfg, widened, effective)
     return 0
 
 
-def _print_profile(report, cfg) -> None:
+def _widened(spec, report):
+    from vtdaf.inspection.effective_lambda import widened_whole_band
+    from vtdaf.inspection.lambda_fit import tapered_periodogram
+
+    return widened_whole_band(tapered_periodogram(spec.z_m, spec.record.dx_m), report.whole, report.bands,
+                              report.shape)
+
+
+def _print_profile(report, cfg, widened, effective) -> None:
     from vtdaf.inspection.lambda_fit import MIN_BAND_ORDINATES
 
     w, sh = report.whole, report.shape
@@ -259,6 +293,13 @@ def _print_profile(report, cfg) -> None:
     print(f"# record {report.path}: {report.length_m:g} m every {report.dx_m:g} m, "
           f"{'band-limited' if report.filtered else 'as read'}, band {w.wavelength_min_m:g}-{w.wavelength_max_m:g} m")
     print(f"lambda  {w.lam:.4f}  ({pct} interval {w.lam_low:.4f} - {w.lam_high:.4f}; {w.n_ordinates} ordinates)")
+    if widened[3] != "exact chi-square":
+        print(f"        widened for the shape's misfit: {widened[0]:.4f} - {widened[1]:.4f} ({widened[3]})")
+    for e in effective:
+        print(f"lambda for the DAF at {e.v_kmh:g} km/h  {e.lam:.4f}  ({pct} interval {e.lam_low:.4f} - "
+              f"{e.lam_high:.4f}, {e.method}); the record carries {100 * e.weight_measured:.0f} % of the dynamic "
+              f"stress variance, {100 * e.weight_unmeasured_short:.0f} % lies in short waves it lacks (taken at "
+              f"lambda {e.level_lam:.4f}, {e.level}), {100 * e.weight_unmeasured_long:.1f} % in long ones")
     if sh.dof == 0:
         print(f"shape   not tested: fewer than two octave bands with {MIN_BAND_ORDINATES} ordinates or more")
     else:
@@ -357,52 +398,69 @@ def _cmd_predict(args) -> int:
 
 
 def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
-    """``vtdaf predict --profile``: φ at the record's λ and at both ends of its interval."""
+    """``vtdaf predict --profile``: φ at the record's λ and at both ends of its interval, per speed: λ for the
+    DAF at that speed (default) or the whole band's, the other printed beside it."""
     from vtdaf.inspection.design import design_daf
     from vtdaf.inspection.line_profile import LAM_FITTED_MAX
-    from vtdaf.inspection.lambda_fit import estimate, tapered_periodogram
+    from vtdaf.inspection.lambda_fit import estimate, octave_estimates, shape_test, tapered_periodogram
     from vtdaf.model.critical_speed import track_critical_speed
     from vtdaf.model.params import reading_summary
 
+    _check_level(args)
     spec = _record(args, cfg, args.profile, fitted=True)
     _say_notes(spec, sys.stderr)
-    est = estimate(tapered_periodogram(spec.z_m, spec.record.dx_m), spec.model_psd, spec.band_m)
+    pg = tapered_periodogram(spec.z_m, spec.record.dx_m)
+    est = estimate(pg, spec.model_psd, spec.band_m)
+    bands = octave_estimates(pg, spec.model_psd, spec.band_m)
+    from vtdaf.inspection.effective_lambda import widened_whole_band
+
+    whole_lo, whole_hi, _, whole_method = widened_whole_band(pg, est, bands, shape_test(bands, pg.inflation))
+    effective = _effective(args, spec, cfg, speeds) if args.lambda_reading == "effective" else []
     critical = track_critical_speed(cfg)
-    warnings = []
-    if est.lam_high > LAM_FITTED_MAX or est.lam > LAM_FITTED_MAX:
-        warnings.append(f"the record's lambda {est.lam:.6g} (interval {est.lam_low:.6g}-{est.lam_high:.6g}) reaches "
-                        f"beyond the lambda range the predictor was fitted on (up to {LAM_FITTED_MAX:g}): "
-                        f"extrapolated")
-    answers = {}
-    for key, value in (("lam", est.lam), ("lam_low", est.lam_low), ("lam_high", est.lam_high)):
-        ans = design_daf(speeds, p, coef, lam=min(value, float(np.nextafter(1.0, 0.0))), critical=critical)
-        answers[key] = ans
-    warnings += answers["lam"].warnings
+    one_below = float(np.nextafter(1.0, 0.0))
+    records, warnings = [], []
+    for i, v in enumerate(speeds):
+        if effective:
+            e = effective[i]
+            lam, lo, hi = e.lam, e.lam_low, e.lam_high
+        else:
+            lam, lo, hi = est.lam, whole_lo, whole_hi
+        if hi > LAM_FITTED_MAX or lam > LAM_FITTED_MAX:
+            warnings.append(f"at {v:g} km/h the record's lambda {lam:.6g} (interval {lo:.6g}-{hi:.6g}) reaches "
+                            f"beyond the lambda range the predictor was fitted on (up to {LAM_FITTED_MAX:g}): "
+                            f"extrapolated")
+        at = {key: design_daf([v], p, coef, lam=min(value, one_below), critical=critical)
+              for key, value in (("lam", lam), ("lo", lo), ("hi", hi), ("whole", est.lam))}
+        warnings += [w for w in at["lam"].warnings if w not in warnings]
+        rec = dict(at["lam"].records[0])
+        rec.update(lam_ci=[lo, hi], phi_ci=[at["lo"].records[0]["phi"], at["hi"].records[0]["phi"]],
+                   lambda_reading=args.lambda_reading, lam_whole=est.lam, lam_whole_ci=[whole_lo, whole_hi],
+                   lam_whole_ci_method=whole_method, phi_whole=at["whole"].records[0]["phi"],
+                   record=spec.record.path, band_m=list(spec.band_m), extrapolated=bool(hi > LAM_FITTED_MAX),
+                   reading=reading_summary(cfg))
+        if effective:
+            rec["effective"] = effective[i].as_dict()
+        records.append(rec)
     for w in warnings:
         print(f"vtdaf: warning: {w}", file=sys.stderr)
-    records = []
-    for i, rec in enumerate(answers["lam"].records):
-        rec = dict(rec)
-        rec["lam_ci"] = [est.lam_low, est.lam_high]
-        rec["phi_ci"] = [answers["lam_low"].records[i]["phi"], answers["lam_high"].records[i]["phi"]]
-        rec["record"] = spec.record.path
-        rec["band_m"] = list(spec.band_m)
-        rec["extrapolated"] = bool(est.lam_high > LAM_FITTED_MAX)
+    for rec in records:
         rec["warnings"] = warnings
-        rec["reading"] = reading_summary(cfg)
-        records.append(rec)
     if args.json:
         for rec in records:
             print(json.dumps(rec))
         return 0
     print(f"# coefficients: {coef.source}")
-    print(f"# record {spec.record.path}: lambda {est.lam:.4f}, {100 * est.confidence:g} % interval "
-          f"{est.lam_low:.4f} - {est.lam_high:.4f} (band {spec.band_m[0]:g}-{spec.band_m[1]:g} m)")
+    print(f"# record {spec.record.path}: whole-band lambda {est.lam:.4f}, {100 * est.confidence:g} % interval "
+          f"{whole_lo:.4f} - {whole_hi:.4f} ({whole_method}; band {spec.band_m[0]:g}-{spec.band_m[1]:g} m)")
+    if effective:
+        print("# lambda at each speed: the record's scales weighted as the dynamic stress weighs the wavelengths; "
+              "the short waves the record lacks taken at its shortest octave's level unless --level says otherwise")
     print(f"# track critical speed: {critical.kmh:.0f} km/h (config {path or '(built-in defaults)'})")
-    print(f"{'speed_kmh':>9}  {'lam':>7}  {'p':>5}  {'phi':>6}  {'phi at the interval ends':>24}")
+    print(f"{'speed_kmh':>9}  {'lam':>7}  {'p':>5}  {'phi':>6}  {'phi at the interval ends':>24}  {'phi, whole band':>15}")
     for rec in records:
         lo, hi = rec["phi_ci"]
-        print(f"{rec['speed']:>9g}  {rec['lam']:>7.4f}  {rec['p']:>5g}  {rec['phi']:>6.3f}  {lo:>11.3f} - {hi:<10.3f}")
+        print(f"{rec['speed']:>9g}  {rec['lam']:>7.4f}  {rec['p']:>5g}  {rec['phi']:>6.3f}  {lo:>11.3f} - "
+              f"{hi:<10.3f}  {rec['phi_whole']:>15.3f}")
     return 0
 
 
@@ -507,6 +565,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--window-m", type=float, help="length of the sliding windows of lambda [m] (default 1000)")
     r.add_argument("--step-m", type=float, help="step of the sliding windows [m] (default: the window)")
     r.add_argument("--confidence", type=float, default=0.95, help="confidence level of the intervals (default 0.95)")
+    r.add_argument("--speed", type=float, action="append",
+                   help="also give lambda for the DAF at this speed [km/h] (the record's scales weighted as the "
+                        "dynamic stress weighs the wavelengths; builds the config's model, about 25 s on the "
+                        "paper's track); repeat for several speeds")
+    _add_level_option(r)
     _add_config_options(r)
     r.add_argument("--out", help="directory for the Parquet tables and the figure")
     r.add_argument("--json", action="store_true", help="print the report as one JSON object")
@@ -560,6 +623,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="'paper' for the paper's printed coefficients, or a coefficients file (.parquet of the "
                         "workflow, or .json); default: the workflow's fit, results/tables/predictor_coefficients.parquet")
     d.add_argument("--results", default="results", help="the workflow's results directory (default: results)")
+    d.add_argument("--lambda-reading", choices=("effective", "whole"), default="effective",
+                   help="with --profile: the record's lambda for the DAF at each speed (effective, the default) "
+                        "or over its whole band")
+    _add_level_option(d)
     _add_config_options(d)
     d.add_argument("--json", action="store_true", help="one JSON object per speed and line")
     _add_record_options(d, positional=False)

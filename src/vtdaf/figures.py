@@ -723,6 +723,32 @@ def fig_surface_speed(cells: pd.DataFrame, path, lams=(0.25, 0.632, 0.99),
 
 # =========================================================================== frequency diagnosis
 
+def fig_daf_wavelengths(weights: pd.DataFrame, path, car_band_m=(1.5, 42.0)) -> Path | Figure:
+    """The share of the dynamic stress variance each octave of wavelength carries (:mod:`vtdaf.model.daf_wavelengths`),
+    one line per speed, against the octave's wavelengths [m]; left, the share per octave, right, the share of
+    all waves shorter than a wavelength.  A recording car's band ``car_band_m`` [m] is shaded."""
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.2))
+    speeds = sorted(weights["v_kmh"].unique())
+    colors = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(speeds), 1)))
+    for v, color in zip(speeds, colors):
+        w = weights[weights["v_kmh"] == v]
+        centre = np.sqrt(w["wavelength_min_m"] * w["wavelength_max_m"])
+        axes[0].semilogx(centre, w["weight"], "o-", color=color, ms=3, lw=1.2, label=f"{v:g} km/h")
+        axes[1].semilogx(w["wavelength_max_m"], w["cumulative_from_short"], "-", color=color, lw=1.2)
+    for ax in axes:
+        ax.axvspan(*car_band_m, color="tab:orange", alpha=0.10, lw=0)
+        ax.set_xlabel("wavelength [m]")
+        ax.grid(alpha=0.3, which="both", lw=0.4)
+    axes[0].set_ylabel("share of the dynamic stress variance per octave [-]")
+    axes[1].set_ylabel("share of the waves shorter than the wavelength [-]")
+    axes[1].set_ylim(0.0, 1.02)
+    axes[0].legend(fontsize=7, ncol=2)
+    axes[0].text(0.02, 0.97, f"shaded: a recording car's {car_band_m[0]:g}-{car_band_m[1]:g} m",
+                 transform=axes[0].transAxes, fontsize=7, va="top")
+    fig.suptitle("Which wavelengths make the dynamic foundation stress (first order, standing car)", fontsize=10)
+    return _save(fig, path)
+
+
 _PASSING_STYLE = {"fastener_passing": ("C3", "fastener passing v/l_s"), "slab_passing": ("C2", "slab passing"),
                   "base_passing": ("C1", "base passing"), "wheelbase_passing": ("C4", "wheelbase v/(2 L_t)")}
 

@@ -40,15 +40,18 @@ def _layer(*rooms, skip=()):
     return sorted(str(p) for p in files if p.name not in ("cli.py", "__main__.py", "figures.py", *skip))
 
 
-# diagnosis.py is read by the diagnosis rule alone (workflow/rules/diagnosis.smk), so that editing it reruns
-# no run; the critical speed is used by the design desk alone.
-MODEL_SOURCES = _layer("model", skip=("diagnosis.py", "critical_speed.py"))
+# diagnosis.py is read by the diagnosis rules alone (workflow/rules/diagnosis.smk), and daf_wavelengths.py by
+# the rule of the DAF's wavelengths, so that editing them reruns no run; the critical speed is used by the
+# design desk alone, and effective_lambda.py by the commands on a measured record.
+MODEL_SOURCES = _layer("model", skip=("diagnosis.py", "critical_speed.py", "daf_wavelengths.py"))
 TABLE7_SOURCES = [p for p in _layer("model", "inspection")
                   if Path(p).name in ("params.py", "spectra.py", "irregularity.py", "track_quality.py",
                                       "management.py", "io.py", "paper.py")]
 # inspection/site.py is read by the site rules alone (workflow/rules/site.smk).
-STUDY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py", "sensitivity.py", "site.py"))
-SENSITIVITY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py", "site.py"))
+STUDY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py", "sensitivity.py", "site.py",
+                                                              "daf_wavelengths.py", "effective_lambda.py"))
+SENSITIVITY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py", "site.py", "daf_wavelengths.py",
+                                                                    "effective_lambda.py"))
 FIGURE_SOURCES = [*SENSITIVITY_SOURCES, str(_PKG / "figures.py")]
 
 
@@ -112,6 +115,8 @@ def all_outputs():
         "results/tables/diagnosis_spectra.parquet",
         "results/tables/diagnosis_frequencies.parquet",
         *figure_files("diagnosis"),
+        "results/tables/daf_wavelength_weights.parquet",
+        *figure_files("daf_wavelengths"),
     ]
 
 
@@ -212,7 +217,8 @@ CAL_TARGETS = ws.site_path(CAL["targets"], workflow.basedir)  # validated to exi
 CAL_RECORDS = ws.calibration_records(CAL_TARGETS)
 # a calibration evaluates the model layer, the statistics and the record readers of the inspection desk
 CALIBRATION_SOURCES = _layer("model", "stats", "inspection", "calibration",
-                             skip=("diagnosis.py", "sensitivity.py", "site.py"))
+                             skip=("diagnosis.py", "sensitivity.py", "site.py", "daf_wavelengths.py",
+                                   "effective_lambda.py"))
 CAL_FIGURE = f"{ws.CALIBRATION_DIR}/targets"
 
 

@@ -69,3 +69,37 @@ rule fig_diagnosis:
     threads: 1
     script:
         "../scripts/fig_diagnosis.py"
+
+
+# The DAF's own wavelengths: the share of the dynamic stress variance each octave of the profile carries at
+# every speed of the grid (vtdaf.model.daf_wavelengths, Eq. W2), from the model's transfer up to 1.5 kHz, and
+# its figure.  The receptances take about 22 s on the paper's track (300 frequencies).
+rule daf_wavelengths:
+    input:
+        sources=[*DIAGNOSIS_SOURCES, str(_PKG / "model" / "daf_wavelengths.py")],
+    output:
+        table="results/tables/daf_wavelength_weights.parquet",
+    params:
+        config_hash=CONFIG_HASH,
+        speeds=SPEEDS,
+    log:
+        "logs/diagnosis/daf_wavelengths.log",
+    benchmark:
+        "benchmarks/out/diagnosis/daf_wavelengths.tsv"
+    threads: 1
+    script:
+        "../scripts/daf_wavelengths.py"
+
+
+rule fig_daf_wavelengths:
+    input:
+        table=rules.daf_wavelengths.output.table,
+        sources=FIGURE_SOURCES,
+    output:
+        figure=report_figure("daf_wavelengths", "Dynamics", "The DAF's wavelengths"),
+        vector=vector_figures("daf_wavelengths"),
+    log:
+        "logs/diagnosis/fig_daf_wavelengths.log",
+    threads: 1
+    script:
+        "../scripts/fig_daf_wavelengths.py"

@@ -182,15 +182,11 @@ def fisher_interval(est: LambdaEstimate) -> tuple[float, float]:
 
 def octave_edges_m(band_m: tuple[float, float]) -> list[tuple[float, float]]:
     """Octave bands of wavelength from the band's short end up (short·2^k); the last one ends at the band's
-    long end and is merged into its neighbour when it is shorter than half an octave."""
-    short, long_ = band_m
-    edges = [short]
-    while edges[-1] * 2.0 < long_ * (1.0 - 1e-9):
-        edges.append(edges[-1] * 2.0)
-    if len(edges) > 1 and long_ / edges[-1] < math.sqrt(2.0):
-        edges.pop()
-    edges.append(long_)
-    return list(zip(edges[:-1], edges[1:]))
+    long end and is merged into its neighbour when it is shorter than half an octave
+    (:func:`vtdaf.model.spectra.octave_bands_m`)."""
+    from vtdaf.model.spectra import octave_bands_m
+
+    return octave_bands_m(band_m)
 
 
 def octave_estimates(pg: TaperedPeriodogram, model_psd, band_m, *, confidence: float = CONFIDENCE):

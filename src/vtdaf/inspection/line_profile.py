@@ -28,7 +28,7 @@ from vtdaf import paper
 from vtdaf.inspection import lambda_fit as lf
 from vtdaf.inspection import track_quality as tq
 from vtdaf.inspection.records import Record, band_limit, band_limit_gain
-from vtdaf.model.irregularity import lambda_scale, mean_psd, shortest_wavelength
+from vtdaf.model.irregularity import lambda_scale, shortest_wavelength
 
 __all__ = ["RecordSpectrum", "ProfileReport", "record_band_m", "record_spectrum", "load_record", "profile_report",
            "stretch_for_model", "stretch_lambda", "centred_window", "report_tables", "measure_along", "maxima_per_length",
@@ -44,11 +44,9 @@ LAM_FITTED_MAX = max(paper.GRID_LAMS)
 
 def _mean_psd_of(cfg):
     """The config's mean spectrum S̄(f) [m² per (1/m)] as a function of f [1/m]."""
-    from vtdaf.model.irregularity import spectrum_options
+    from vtdaf.model.irregularity import config_mean_psd
 
-    opts = spectrum_options(cfg.irregularity)
-    return lambda f: mean_psd(f, opts["segments"], opts["breakpoints"], "m2", sided=opts["sided"],
-                              psd_unit=opts["psd_unit"], statistic=opts["statistic"])
+    return config_mean_psd(cfg.irregularity)
 
 
 def record_band_m(cfg, dx_m: float, band_m: tuple[float, float] | None = None) -> tuple[float, float]:

@@ -31,6 +31,7 @@ __all__ = [
     "COEFFICIENTS",
     "shortest_wavelength",
     "spectrum_options",
+    "config_mean_psd",
     "target_psd",
     "TABLE3_BREAKPOINTS",
     "mean_psd",
@@ -149,6 +150,14 @@ def _table_factor(unit, sided, psd_unit, statistic="mean"):
     if sided not in _SIDED_TO_ONE:
         raise ValueError(f"sided must be one of {sorted(_SIDED_TO_ONE)}: got {sided!r}")
     return STATISTICS[statistic] * _SIDED_TO_ONE[sided] * _UNIT_TO_M2[psd_unit] / _UNIT_TO_M2[unit]
+
+
+def config_mean_psd(ir):
+    """The mean spectrum S̄(f) [m² per (1/m)] of a config's ``irregularity`` section ``ir`` (its spectrum by name
+    and how its table is read), as a function of f [1/m]."""
+    opts = spectrum_options(ir)
+    return lambda f: mean_psd(f, opts["segments"], opts["breakpoints"], "m2", sided=opts["sided"],
+                              psd_unit=opts["psd_unit"], statistic=opts["statistic"])
 
 
 def mean_psd(

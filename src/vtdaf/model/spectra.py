@@ -26,7 +26,7 @@ from typing import Callable
 from vtdaf import paper
 
 __all__ = ["PowerLawSpectrum", "SPECTRA", "DEFAULT_SPECTRUM", "register_spectrum", "get_spectrum",
-           "spectrum_names"]
+           "spectrum_names", "octave_bands_m"]
 
 
 @dataclass(frozen=True)
@@ -84,3 +84,18 @@ def table3() -> PowerLawSpectrum:
 
 #: The paper's spectrum, the default of ``irregularity.spectrum``.
 DEFAULT_SPECTRUM = "table3"
+
+
+def octave_bands_m(band_m: tuple[float, float]) -> list[tuple[float, float]]:
+    """Octave bands of wavelength [m] from the band's short end up (short·2^k); the last one ends at the band's
+    long end and is merged into its neighbour when it is shorter than half an octave."""
+    import math
+
+    short, long_ = band_m
+    edges = [short]
+    while edges[-1] * 2.0 < long_ * (1.0 - 1e-9):
+        edges.append(edges[-1] * 2.0)
+    if len(edges) > 1 and long_ / edges[-1] < math.sqrt(2.0):
+        edges.pop()
+    edges.append(long_)
+    return list(zip(edges[:-1], edges[1:]))

@@ -1,0 +1,8 @@
+"""The DAF's own wavelengths, the figure of rule daf_wavelengths's table."""
+from vtdaf import workflow_support as ws
+
+cfg = ws.start_script(snakemake)
+from vtdaf import figures, io
+
+figures.fig_daf_wavelengths(io.read_table(snakemake.input.table, kind="daf_wavelength_weights"),
+                            ws.figure_paths(snakemake))
