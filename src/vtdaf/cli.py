@@ -401,6 +401,7 @@ def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
     """``vtdaf predict --profile``: φ at the record's λ and at both ends of its interval, per speed: λ for the
     DAF at that speed (default) or the whole band's, the other printed beside it."""
     from vtdaf.inspection.design import design_daf
+    from vtdaf.inspection.effective_lambda import widened_whole_band
     from vtdaf.inspection.line_profile import LAM_FITTED_MAX
     from vtdaf.inspection.lambda_fit import estimate, octave_estimates, shape_test, tapered_periodogram
     from vtdaf.model.critical_speed import track_critical_speed
@@ -412,8 +413,6 @@ def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
     pg = tapered_periodogram(spec.z_m, spec.record.dx_m)
     est = estimate(pg, spec.model_psd, spec.band_m)
     bands = octave_estimates(pg, spec.model_psd, spec.band_m)
-    from vtdaf.inspection.effective_lambda import widened_whole_band
-
     whole_lo, whole_hi, _, whole_method = widened_whole_band(pg, est, bands, shape_test(bands, pg.inflation))
     effective = _effective(args, spec, cfg, speeds) if args.lambda_reading == "effective" else []
     critical = track_critical_speed(cfg)

@@ -3,12 +3,12 @@
 To first order the dynamic stress under a fastener is the profile filtered by the transfer ``H(n; v)`` of
 the linearised car on its track (:mod:`vtdaf.model.diagnosis`, Eq. D5: the receptances of the standing car,
 the wheels' phases ``e^(i 2 pi n a_j)``).  Under a profile of one-sided PSD ``S(n) = s(n) S̄(n)`` (paper
-Eq. 7 with a scale ``s`` that may vary with the wavenumber n [1/m]) the dynamic stress variance is
+Eq. 7 with a scale ``s`` that may vary with the wavenumber n [1/m]) the dynamic stress variance is::
 
     Var sigma_d(v) = ∫ |H(n; v)|² s(n) S̄(n) dn                                                       (W1)
 
 over the profile band ``[1/wavelength_max, 1/wavelength_min]``, so the share of that variance the
-wavenumbers ``[n_a, n_b]`` carry at a uniform ``s`` is
+wavenumbers ``[n_a, n_b]`` carry at a uniform ``s`` is::
 
     W_v([n_a, n_b]) = ∫_{n_a}^{n_b} |H(n; v)|² S̄(n) dn  /  ∫_band |H(n; v)|² S̄(n) dn                (W2)
 
