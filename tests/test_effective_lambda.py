@@ -58,13 +58,20 @@ def test_the_interpolated_transfer_is_the_direct_solve(model, rec):
 
 
 def test_the_shares_are_the_adaptive_quadrature_of_the_same_transfer(rec):
-    """The cumulative shares of Eq. W2 (trapezoid in ln n) against scipy.integrate.quad of |H|² S̄ per octave:
+    """The cumulative shares of Eq. W2 (trapezoid in ln n) against scipy.integrate.quad of |H|² S̄ per octave
+    (told where the interpolated transfer has its nodes):
     within 1e-3 of each octave's share, and the shares add up to 1."""
     for v in (250.0,):
         w = dw.variance_weights(rec, v, table3, FULL_BAND)
         density = lambda n: float(np.abs(dw.stress_transfer(rec, np.array([n]), v))[0] ** 2 * table3(n))  # noqa: E731
         edges = lf.octave_edges_m(FULL_BAND)
-        quad = np.array([integrate.quad(density, 1 / hi, 1 / lo, limit=400, epsrel=1e-8)[0] for lo, hi in edges])
+        kinks = rec.f_hz / (v / 3.6)  # the interpolated transfer's nodes, where the integrand has kinks
+
+        def octave(lo, hi):
+            inside = kinks[(kinks > 1 / hi) & (kinks < 1 / lo)]
+            return integrate.quad(density, 1 / hi, 1 / lo, points=inside, limit=400, epsrel=1e-6)[0]
+
+        quad = np.array([octave(lo, hi) for lo, hi in edges])
         shares = np.array([w.share_of_wavelengths(lo, hi) for lo, hi in edges])
         assert shares.sum() == pytest.approx(1.0, abs=1e-12)
         assert np.allclose(shares, quad / quad.sum(), atol=1e-3), (v, shares, quad / quad.sum())
