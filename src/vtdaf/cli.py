@@ -566,7 +566,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--confidence", type=float, default=0.95, help="confidence level of the intervals (default 0.95)")
     r.add_argument("--speed", type=float, action="append",
                    help="also give lambda for the DAF at this speed [km/h] (the record's scales weighted as the "
-                        "dynamic stress weighs the wavelengths; builds the config's model, about 25 s on the "
+                        "dynamic stress weighs the wavelengths; builds the config's model, about 23 s on the "
                         "paper's track); repeat for several speeds")
     _add_level_option(r)
     _add_config_options(r)

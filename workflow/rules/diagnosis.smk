@@ -73,7 +73,7 @@ rule fig_diagnosis:
 
 # The DAF's own wavelengths: the share of the dynamic stress variance each octave of the profile carries at
 # every speed of the grid (vtdaf.model.daf_wavelengths, Eq. W2), from the model's transfer up to 1.5 kHz, and
-# its figure.  The receptances take about 22 s on the paper's track (300 frequencies).
+# its figure.  The job takes 9.7 s on the paper's track (300 frequencies, AMD EPYC).
 rule daf_wavelengths:
     input:
         sources=[*DIAGNOSIS_SOURCES, str(_PKG / "model" / "daf_wavelengths.py")],

@@ -243,7 +243,7 @@ def record_effective_lambdas(spec, cfg, speeds_kmh, *, level="octave", confidenc
                              model=None) -> list[EffectiveLambda]:
     """λ_eff of a record made ready for the fit (:class:`vtdaf.inspection.line_profile.RecordSpectrum`) at each
     speed [km/h], under the config's model (built unless ``model`` is given; the receptances of
-    :func:`vtdaf.model.daf_wavelengths.stress_receptances` take about 22 s on the paper's track) and its
+    :func:`vtdaf.model.daf_wavelengths.stress_receptances` take 9-23 s on the paper's track) and its
     spectrum's whole band."""
     from vtdaf.inspection.records import band_limit_gain
     from vtdaf.model import daf_wavelengths as dw

@@ -39,8 +39,8 @@ __all__ = ["F_MAX_HZ", "N_FREQUENCIES", "N_WAVENUMBERS", "VarianceWeights", "str
 F_MAX_HZ = 1500.0
 #: Frequencies of the grid, log-spaced from :data:`vtdaf.model.diagnosis.F_MIN_HZ`: steps of 2.6 %.  Against a
 #: grid of 600 (1.3 %) the octave shares of (W2) move by at most 1.6e-3 at 200-500 km/h on the short test track
-#: (150: 7.5e-3).  One frequency costs about 75 ms on the paper's track (a dense complex solve of the rail), so
-#: the grid takes about 22 s there.
+#: (150: 7.5e-3).  On the paper's track the grid takes about 9 s with one BLAS thread (the workflow's job:
+#: 9.7 s with the model build) and 23 s with OpenBLAS's two threads (the command line).
 N_FREQUENCIES = 300
 #: Wavenumbers of the quadrature of (W2), log-spaced over the band.
 N_WAVENUMBERS = 20000
