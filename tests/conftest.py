@@ -20,6 +20,7 @@ and the costliest groups are handed out first, so that neither worker is left wi
 
 import fcntl
 import json
+import os
 import shutil
 import time
 from dataclasses import dataclass
@@ -114,6 +115,19 @@ def small_grid(tmp_path_factory, worker_id):
 
 
 # --- groups, order and the time report -------------------------------------------------------------------
+
+# One BLAS thread in every test process: the two xdist workers and their Snakemake jobs already fill the two
+# cores, and OpenBLAS's threads, two per process, then fight for them (the dense complex solves of the DAF's
+# wavelengths took 72 s instead of 13 s beside the other worker's workflow runs).  Set in the controlling
+# process before the workers start, so that they and everything they run inherit it; a value the caller set
+# is kept.
+BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def pytest_configure(config):
+    for var, value in BLAS_THREADS.items():
+        os.environ.setdefault(var, value)
+
 
 # The groups handed out first, costliest first (docs/benchmarks.md, "Test suite"); the others follow in
 # collection order.  xdist gives the first worker the first group and the second the second, then one more
