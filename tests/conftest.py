@@ -88,8 +88,8 @@ class SmallGrid:
 def shared_small_grid(tmp_path_factory, worker_id="master"):
     """tests/workflow_small.yaml run with -j2 once a session, whichever worker asks first: the others wait for
     it (a lock file in the session's temporary root, which every xdist worker shares) and read the same
-    directory.  Tests may add files to it (a report, a forced rerun of one scenario that writes the same bytes)
-    but never change a file's bytes."""
+    directory.  Tests only read it: one that reruns or adds files works on a copy (``shutil.copytree``), since
+    a test on the other worker may be reading the same files."""
     from workflow_helpers import SMALL, SMALL_GRID_HANG_S, snakemake
 
     root = tmp_path_factory.getbasetemp()
@@ -116,7 +116,8 @@ def small_grid(tmp_path_factory, worker_id):
 
 # --- groups, order and the time report -------------------------------------------------------------------
 
-# One BLAS thread in every test process: the two xdist workers and their Snakemake jobs already fill the two
+# One BLAS thread in the xdist workers and every process a test starts (with -n 0 the one test process has
+# loaded numpy before this runs and keeps its threads): the two workers and their Snakemake jobs already fill the two
 # cores, and OpenBLAS's threads, two per process, then fight for them (the dense complex solves of the DAF's
 # wavelengths took 72 s instead of 13 s beside the other worker's workflow runs).  Set in the controlling
 # process before the workers start, so that they and everything they run inherit it; a value the caller set

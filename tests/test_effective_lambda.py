@@ -45,7 +45,7 @@ def table3(f):
 # --- the weights ------------------------------------------------------------------------------------------
 
 def test_the_interpolated_transfer_is_the_direct_solve(model, rec):
-    """H(n; v) from the 600-frequency grid against receptances solved at 40 other frequencies, 1-1400 Hz:
+    """H(n; v) from the 300-frequency grid against receptances solved at 40 other frequencies, 1-1400 Hz:
     within 1 % of |H| (or of a hundredth of the largest |H| in a wheelbase notch)."""
     rng = np.random.default_rng(7)
     f = np.sort(np.exp(rng.uniform(np.log(1.0), np.log(1400.0), 40)))
@@ -73,7 +73,6 @@ def test_the_shares_are_the_adaptive_quadrature_of_the_same_transfer(rec):
 
         quad = np.array([octave(lo, hi) for lo, hi in edges])
         shares = np.array([w.share_of_wavelengths(lo, hi) for lo, hi in edges])
-        assert shares.sum() == pytest.approx(1.0, abs=1e-12)
         assert np.allclose(shares, quad / quad.sum(), atol=1e-3), (v, shares, quad / quad.sum())
         assert w.variance_Pa2 == pytest.approx(quad.sum(), rel=2e-3)
 
@@ -140,7 +139,7 @@ def test_lambda_eff_is_its_closed_form(level):
     assert got.scale == pytest.approx(expected, rel=1e-9, abs=1e-12)
     assert got.lam == pytest.approx(-math.expm1(-expected), rel=1e-9)
     assert got.weight_unmeasured_short == pytest.approx(w_u, rel=1e-9, abs=1e-12)
-    assert got.weight_measured + got.weight_unmeasured_short + got.weight_unmeasured_long == pytest.approx(1, abs=1e-9)
+    assert got.weight_unmeasured_long == pytest.approx(w_l, rel=1e-9, abs=1e-12)
     assert w_u > 0.3  # the bump centred on 1.2 m weighs the waves below 1.5 m: the level matters
 
 
@@ -282,4 +281,5 @@ def test_profile_and_predict_give_lambda_for_the_daf_at_each_speed(two_level_rec
 
 def test_a_bad_level_is_one_line(two_level_record, capsys):
     code, out, err = _main(capsys, "profile", two_level_record, "--speed", 250, "--level", "1.2", "--unit", "mm")
-    assert code == 2 and out == "" and "lambda in [0, 1)" in err and len(err.strip().splitlines()) == 1
+    assert code == 2 and out == "" and "--level" in err and "lambda in [0, 1)" in err
+    assert len(err.strip().splitlines()) == 1

@@ -255,7 +255,11 @@ def test_j1_and_j2_write_identical_parquet(small_runs):
 
 
 def test_report_and_rerun_of_one_scenario(small_runs, tmp_path):
-    d = small_runs["2"]
+    import shutil
+
+    # a copy: the forced reruns delete and rewrite files that the Slurm test, on the other worker, reads
+    d = tmp_path / "rerun"
+    shutil.copytree(small_runs["2"], d, symlinks=True)
     r = snakemake("--directory", str(d), "--configfile", str(SMALL), "--report", "results/report.html")
     assert r.returncode == 0, r.stderr[-3000:]
     assert (d / "results/report.html").stat().st_size > 10_000

@@ -122,7 +122,10 @@ def _check_level(args) -> None:
     from vtdaf.inspection.effective_lambda import LEVELS, unmeasured_level
 
     if args.level not in LEVELS:
-        unmeasured_level(args.level, None, None)
+        try:
+            unmeasured_level(args.level, None, None)
+        except ValueError as exc:
+            raise ValueError(f"--level: {exc}") from None
 
 
 def _effective(args, spec, cfg, speeds):
@@ -422,8 +425,8 @@ def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
         if effective:
             e = effective[i]
             lam, lo, hi = e.lam, e.lam_low, e.lam_high
-        else:
-            lam, lo, hi = est.lam, whole_lo, whole_hi
+        else:  # the whole band's λ with its exact interval, as before λ at a speed (the widened one beside it)
+            lam, lo, hi = est.lam, est.lam_low, est.lam_high
         if hi > LAM_FITTED_MAX or lam > LAM_FITTED_MAX:
             warnings.append(f"at {v:g} km/h the record's lambda {lam:.6g} (interval {lo:.6g}-{hi:.6g}) reaches "
                             f"beyond the lambda range the predictor was fitted on (up to {LAM_FITTED_MAX:g}): "
@@ -433,8 +436,9 @@ def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
         warnings += [w for w in at["lam"].warnings if w not in warnings]
         rec = dict(at["lam"].records[0])
         rec.update(lam_ci=[lo, hi], phi_ci=[at["lo"].records[0]["phi"], at["hi"].records[0]["phi"]],
-                   lambda_reading=args.lambda_reading, lam_whole=est.lam, lam_whole_ci=[whole_lo, whole_hi],
-                   lam_whole_ci_method=whole_method, phi_whole=at["whole"].records[0]["phi"],
+                   lambda_reading=args.lambda_reading, lam_whole=est.lam, lam_whole_ci=[est.lam_low, est.lam_high],
+                   lam_whole_ci_widened=[whole_lo, whole_hi], lam_whole_ci_method=whole_method,
+                   phi_whole=at["whole"].records[0]["phi"],
                    record=spec.record.path, band_m=list(spec.band_m), extrapolated=bool(hi > LAM_FITTED_MAX),
                    reading=reading_summary(cfg))
         if effective:

@@ -18,8 +18,7 @@ and (E1) becomes the sum
   what its filter took away on the short side of the band's centre ``f_c`` (geometric) and everything
   beyond its last ordinate (a recording car's 1.5 m cut, its sampling).  They take the level ``s_u``: the
   scale of the record's shortest octave (default: the spectrum continues at the band's edge), the whole
-  band's, or a given λ.  That is the level :mod:`vtdaf.inspection.completion` fills the record with, so
-  (E2) is the variance-equivalent scale of the completed record;
+  band's, or a given λ; (E2) is then the variance-equivalent scale of the record completed at that level;
 * ``W_L``, the same on the long side (the filter's long cut, waves longer than the record's first
   ordinate), at the whole band's scale ``s_L``.  Such waves are never completed; their share is stated.
 
@@ -254,9 +253,9 @@ def record_effective_lambdas(spec, cfg, speeds_kmh, *, level="octave", confidenc
         model = build_model(cfg)
     from vtdaf.model.irregularity import shortest_wavelength
 
-    rec = dw.stress_receptances(model)
     ir = cfg.irregularity
     full = (shortest_wavelength(ir.wavelength_min_m, ir.dx_m), float(ir.wavelength_max_m))  # the runs' band
+    rec = dw.stress_receptances(model, dw.top_frequency_hz(speeds_kmh, full[0]))
     dx = spec.record.dx_m
     pg = lf.tapered_periodogram(spec.z_m, dx)
     if spec.filtered:

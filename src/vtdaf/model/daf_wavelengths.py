@@ -20,7 +20,8 @@ is evaluated up to :data:`F_MAX_HZ` (the diagnosis's own grid stops at 300 Hz).
 What (W1) leaves out is what the standing car leaves out (:mod:`vtdaf.model.diagnosis`): at the foundation
 resonance at 300-400 km/h the moving car's response is 17-27 % below ``|H|``, so the weights of the octaves
 about 40 Hz are an upper bound there; and the peak factor of the DAF, the contact's nonlinearity and loss of
-contact are outside any variance.  The weights are checked against time runs in tests/test_daf_wavelengths.py.
+contact are outside any variance.  tests/test_effective_lambda.py checks the interpolated transfer against
+direct solves and the shares against an adaptive quadrature; a check against time runs is still to come.
 """
 
 from __future__ import annotations
@@ -33,12 +34,12 @@ from vtdaf.model.diagnosis import F_MIN_HZ, Receptances, frequency_grid, recepta
 from vtdaf.model.simulate import KMH
 
 __all__ = ["F_MAX_HZ", "N_FREQUENCIES", "N_WAVENUMBERS", "VarianceWeights", "stress_receptances",
-           "stress_transfer", "variance_weights", "octave_weights", "weight_table", "WEIGHT_UNITS"]
+           "stress_transfer", "top_frequency_hz", "variance_weights", "octave_weights", "weight_table", "WEIGHT_UNITS"]
 
 #: Top of the transfer's frequency grid [Hz]: 500 km/h over the 0.1 m short end of the default band is 1389 Hz.
 F_MAX_HZ = 1500.0
-#: Frequencies of the grid, log-spaced from :data:`vtdaf.model.diagnosis.F_MIN_HZ`: steps of 2.6 %.  Against a
-#: grid of 600 (1.3 %) the octave shares of (W2) move by at most 1.6e-3 at 200-500 km/h on the short test track
+#: Frequencies of the grid, log-spaced from :data:`vtdaf.model.diagnosis.F_MIN_HZ`: steps of 3.0 %.  Against a
+#: grid of 600 (1.5 %) the octave shares of (W2) move by at most 1.6e-3 at 200-500 km/h on the short test track
 #: (150: 7.5e-3).  On the paper's track the grid takes about 9 s with one BLAS thread (the workflow's job:
 #: 9.7 s with the model build) and 23 s with OpenBLAS's two threads (the command line).
 N_FREQUENCIES = 300
@@ -50,6 +51,12 @@ def stress_receptances(model, f_max_hz: float = F_MAX_HZ, n: int = N_FREQUENCIES
     """:func:`vtdaf.model.diagnosis.receptances` of the model on the log grid ``F_MIN_HZ``-``f_max_hz`` [Hz]
     (``n`` frequencies): the per-wheel stress receptances every speed's weights are made from."""
     return receptances(model, frequency_grid(F_MIN_HZ, f_max_hz, n))
+
+
+def top_frequency_hz(speeds_kmh, shortest_m: float) -> float:
+    """The grid's top [Hz]: :data:`F_MAX_HZ`, or the fastest speed over the shortest wavelength (and 1 % more)
+    where that is higher (a speed over 540 km/h, or a finer profile grid, with the default band)."""
+    return max(F_MAX_HZ, 1.01 * max(float(v) for v in speeds_kmh) * KMH / float(shortest_m))
 
 
 def stress_transfer(rec: Receptances, n_per_m, v_kmh: float) -> np.ndarray:
@@ -65,7 +72,7 @@ def stress_transfer(rec: Receptances, n_per_m, v_kmh: float) -> np.ndarray:
     lo, hi = rec.f_hz[0], rec.f_hz[-1]
     if np.any(f > hi * (1 + 1e-12)):
         raise ValueError(f"the transfer at {v_kmh:g} km/h needs up to {f.max():.4g} Hz; the receptances "
-                         f"cover {lo:.4g}-{hi:.4g} Hz (stress_receptances: raise f_max_hz)")
+                         f"cover {lo:.4g}-{hi:.4g} Hz (stress_receptances(f_max_hz=...), top_frequency_hz)")
     lf, lg = np.log(np.clip(f, lo, hi)), np.log(rec.f_hz)
     below = np.where(f < lo, (f / lo) ** 2, 1.0)
     out = np.zeros(n.shape, dtype=complex)
@@ -155,7 +162,7 @@ def weight_table(cfg, speeds_kmh, model=None) -> tuple[dict[str, np.ndarray], di
     ir = cfg.irregularity
     band = (shortest_wavelength(ir.wavelength_min_m, ir.dx_m), float(ir.wavelength_max_m))
     psd = config_mean_psd(ir)
-    rec = stress_receptances(model)
+    rec = stress_receptances(model, top_frequency_hz(speeds_kmh, band[0]))
     weights = [variance_weights(rec, float(v), psd, band) for v in speeds_kmh]
     info = {"band_m": list(band), "f_max_Hz": float(rec.f_hz[-1]), "frequencies": int(rec.f_hz.size),
             "x_car_m": rec.x_car_m, "fastener": rec.fastener}
