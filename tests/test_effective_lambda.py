@@ -208,7 +208,7 @@ def test_the_widened_intervals_cover_a_common_lambda_when_the_octaves_scatter(re
         model_psd = lambda q: table3(q) * ideal_gain(q)  # noqa: E731
         whole = lf.estimate(pg, model_psd, CAR_BAND)
         bands = lf.octave_estimates(pg, model_psd, CAR_BAND)
-        lo, hi, _, _ = el.widened_whole_band(pg, whole, bands, lf.shape_test(bands, pg.inflation))
+        lo, hi, _, _ = el.widened_whole_band(pg.inflation, whole, bands, lf.shape_test(bands, pg.inflation))
         eff = el.effective_lambda(pg, table3, ideal_gain, weights, CAR_BAND)
         counts["exact"] += whole.lam_low <= lam <= whole.lam_high
         counts["whole"] += lo <= lam <= hi

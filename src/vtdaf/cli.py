@@ -131,8 +131,10 @@ def _check_level(args) -> None:
 def _effective(args, spec, cfg, speeds):
     """λ for the DAF of the record at each speed (:func:`vtdaf.inspection.effective_lambda.record_effective_lambdas`)."""
     from vtdaf.inspection.effective_lambda import record_effective_lambdas
+    from vtdaf.inspection.lambda_fit import CONFIDENCE
 
-    return record_effective_lambdas(spec, cfg, speeds, level=args.level, confidence=getattr(args, "confidence", 0.95))
+    return record_effective_lambdas(spec, cfg, speeds, level=args.level,
+                                    confidence=getattr(args, "confidence", CONFIDENCE))
 
 
 def _record(args, cfg, path, *, fitted: bool):
@@ -281,11 +283,11 @@ def _cmd_profile(args) -> int:
 
 
 def _widened(spec, report):
+    """The whole band's interval widened for the shape's misfit (the report's periodogram's taper inflation)."""
     from vtdaf.inspection.effective_lambda import widened_whole_band
-    from vtdaf.inspection.lambda_fit import tapered_periodogram
+    from vtdaf.inspection.lambda_fit import TAPER, tukey_inflation
 
-    return widened_whole_band(tapered_periodogram(spec.z_m, spec.record.dx_m), report.whole, report.bands,
-                              report.shape)
+    return widened_whole_band(tukey_inflation(spec.z_m.size, TAPER), report.whole, report.bands, report.shape)
 
 
 def _print_profile(report, cfg, widened, effective) -> None:
@@ -416,7 +418,8 @@ def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
     pg = tapered_periodogram(spec.z_m, spec.record.dx_m)
     est = estimate(pg, spec.model_psd, spec.band_m)
     bands = octave_estimates(pg, spec.model_psd, spec.band_m)
-    whole_lo, whole_hi, _, whole_method = widened_whole_band(pg, est, bands, shape_test(bands, pg.inflation))
+    whole_lo, whole_hi, _, whole_method = widened_whole_band(pg.inflation, est, bands,
+                                                             shape_test(bands, pg.inflation))
     effective = _effective(args, spec, cfg, speeds) if args.lambda_reading == "effective" else []
     critical = track_critical_speed(cfg)
     one_below = float(np.nextafter(1.0, 0.0))

@@ -156,17 +156,18 @@ def _interval(estimate: float, mean: float, sampling_var: float, octave_terms: n
     return lo, hi, "Satterthwaite"
 
 
-def widened_whole_band(pg: lf.TaperedPeriodogram, whole: lf.LambdaEstimate, bands: list[lf.LambdaEstimate],
+def widened_whole_band(inflation: float, whole: lf.LambdaEstimate, bands: list[lf.LambdaEstimate],
                        shape: lf.ShapeTest) -> tuple[float, float, float, str]:
     """The whole-band interval of λ (lam_low, lam_high) [-], τ² [-] and the method: the exact χ² interval of
     :func:`vtdaf.inspection.lambda_fit.estimate` unless the shape test rejects the shape, then the
-    random-effects interval (module docstring), the octaves weighted by their ordinates."""
-    tau2 = octave_heterogeneity(bands, pg.inflation)
+    random-effects interval (module docstring), the octaves weighted by their ordinates.  ``inflation`` is the
+    periodogram's taper inflation ``c`` [-]."""
+    tau2 = octave_heterogeneity(bands, inflation)
     if not (_rejected(shape, whole.confidence) and tau2 > 0.0):
         return whole.lam_low, whole.lam_high, tau2, "exact chi-square"
     n = float(sum(b.n_ordinates for b in bands))
     terms = np.array([b.n_ordinates / n * b.scale for b in bands])
-    var = pg.inflation * float(sum(b.n_ordinates * b.scale ** 2 for b in bands)) / n ** 2
+    var = inflation * float(sum(b.n_ordinates * b.scale ** 2 for b in bands)) / n ** 2
     lo, hi, method = _interval(whole.scale, whole.scale, var, terms, tau2, shape.dof, True, whole.confidence)
     return -math.expm1(-lo), -math.expm1(-hi), tau2, method
 
@@ -190,8 +191,11 @@ def effective_lambda(pg: lf.TaperedPeriodogram, mean_psd, power_gain, weights, b
     w = weights.share(fk - 0.5 * df, fk + 0.5 * df)
     g2 = np.clip(np.asarray(power_gain(fk), dtype=float) * np.ones_like(fk), 0.0, 1.0)
     x = pg.psd_m2_m[keep] / mean_psd(fk)
-    whole = lf.estimate(pg, lambda q: mean_psd(q) * power_gain(q), band_m, confidence=confidence)
-    bands = lf.octave_estimates(pg, lambda q: mean_psd(q) * power_gain(q), band_m, confidence=confidence)
+    def model_psd(q):  # the ordinates' spectrum at scale 1, as lambda_fit fits it
+        return mean_psd(q) * power_gain(q)
+
+    whole = lf.estimate(pg, model_psd, band_m, confidence=confidence)
+    bands = lf.octave_estimates(pg, model_psd, band_m, confidence=confidence)
     shape = lf.shape_test(bands, pg.inflation)
     level_name, s_u = unmeasured_level(level, whole, bands)
 
@@ -245,17 +249,9 @@ def record_effective_lambdas(spec, cfg, speeds_kmh, *, level="octave", confidenc
     :func:`vtdaf.model.daf_wavelengths.stress_receptances` take 9-23 s on the paper's track) and its
     spectrum's whole band."""
     from vtdaf.inspection.records import band_limit_gain
-    from vtdaf.model import daf_wavelengths as dw
+    from vtdaf.model.daf_wavelengths import config_weights
 
-    if model is None:
-        from vtdaf.model.simulate import build_model
-
-        model = build_model(cfg)
-    from vtdaf.model.irregularity import shortest_wavelength
-
-    ir = cfg.irregularity
-    full = (shortest_wavelength(ir.wavelength_min_m, ir.dx_m), float(ir.wavelength_max_m))  # the runs' band
-    rec = dw.stress_receptances(model, dw.top_frequency_hz(speeds_kmh, full[0]))
+    _, _, weights = config_weights(cfg, speeds_kmh, model)  # over the runs' band, the config's mean spectrum
     dx = spec.record.dx_m
     pg = lf.tapered_periodogram(spec.z_m, dx)
     if spec.filtered:
@@ -264,5 +260,5 @@ def record_effective_lambdas(spec, cfg, speeds_kmh, *, level="octave", confidenc
     else:
         def gain(f):
             return np.ones_like(f)
-    return [effective_lambda(pg, spec.mean_psd, gain, dw.variance_weights(rec, float(v), spec.mean_psd, full),
-                             spec.band_m, level=level, confidence=confidence) for v in speeds_kmh]
+    return [effective_lambda(pg, spec.mean_psd, gain, w, spec.band_m, level=level, confidence=confidence)
+            for w in weights]

@@ -34,7 +34,8 @@ from vtdaf.model.diagnosis import F_MIN_HZ, Receptances, frequency_grid, recepta
 from vtdaf.model.simulate import KMH
 
 __all__ = ["F_MAX_HZ", "N_FREQUENCIES", "N_WAVENUMBERS", "VarianceWeights", "stress_receptances",
-           "stress_transfer", "top_frequency_hz", "variance_weights", "octave_weights", "weight_table", "WEIGHT_UNITS"]
+           "stress_transfer", "top_frequency_hz", "variance_weights", "config_weights", "octave_weights",
+           "weight_table", "WEIGHT_UNITS"]
 
 #: Top of the transfer's frequency grid [Hz]: 500 km/h over the 0.1 m short end of the default band is 1389 Hz.
 F_MAX_HZ = 1500.0
@@ -148,12 +149,11 @@ def octave_weights(weights: list[VarianceWeights], bands_m) -> dict[str, np.ndar
     return {k: np.asarray(v, dtype=float) for k, v in cols.items()}
 
 
-def weight_table(cfg, speeds_kmh, model=None) -> tuple[dict[str, np.ndarray], dict]:
-    """The octave shares of (W2) at each speed [km/h] over the config's band (the runs' band, on their grid),
-    under its mean spectrum, for the config's model (built unless given): :func:`octave_weights`' columns and
-    what they were computed from (for the table's metadata)."""
+def config_weights(cfg, speeds_kmh, model=None) -> tuple[Receptances, tuple[float, float], list[VarianceWeights]]:
+    """(W2) at each speed [km/h] over the config's band (the runs' band, on their grid), under its mean spectrum,
+    for the config's model (built unless given): the receptances, the band [m] and one
+    :class:`VarianceWeights` per speed."""
     from vtdaf.model.irregularity import config_mean_psd, shortest_wavelength
-    from vtdaf.model.spectra import octave_bands_m
 
     if model is None:
         from vtdaf.model.simulate import build_model
@@ -163,7 +163,15 @@ def weight_table(cfg, speeds_kmh, model=None) -> tuple[dict[str, np.ndarray], di
     band = (shortest_wavelength(ir.wavelength_min_m, ir.dx_m), float(ir.wavelength_max_m))
     psd = config_mean_psd(ir)
     rec = stress_receptances(model, top_frequency_hz(speeds_kmh, band[0]))
-    weights = [variance_weights(rec, float(v), psd, band) for v in speeds_kmh]
+    return rec, band, [variance_weights(rec, float(v), psd, band) for v in speeds_kmh]
+
+
+def weight_table(cfg, speeds_kmh, model=None) -> tuple[dict[str, np.ndarray], dict]:
+    """The octave shares of (W2) at each speed [km/h] (:func:`config_weights`): :func:`octave_weights`'
+    columns and what they were computed from (for the table's metadata)."""
+    from vtdaf.model.spectra import octave_bands_m
+
+    rec, band, weights = config_weights(cfg, speeds_kmh, model)
     info = {"band_m": list(band), "f_max_Hz": float(rec.f_hz[-1]), "frequencies": int(rec.f_hz.size),
             "x_car_m": rec.x_car_m, "fastener": rec.fastener}
     return octave_weights(weights, octave_bands_m(band)), info
