@@ -194,12 +194,19 @@ site:
       unit: mm   # unit of the profile column (one of: mm, m)
       band_m: null   # band the recording car measured, [short, long] [m]; null: none (the spectrum's band down to 4 samples of the record)
       filter: true   # detrend and band-limit the record to the fit band before lambda is fitted and the car runs over it; false: as read
+      recording_filter: none   # what the recording car's own filter did inside band_m: none (flat) or butterworth:N (zero-phase, order N, at the band's edges)
+      short_record: null   # a measured record of the short waves (rail-roughness trolley), {path: FILE, band_m: [short, long]}, used instead of the random part when short_waves is enabled
   run: []   # the records run (empty: all of site.records)
   speeds_kmh: [250, 350]   # train speeds run over every stretch [km/h]
   stretch_spacing_m: 500.0   # distance between the starts of neighbouring stretches [m]
   window_m: 1000.0   # length of record, centred on a stretch, over which its lambda is fitted [m]
   p: 0.95   # non-exceedance probability of the design DAFs [-]
   coefficients: fitted   # predictor compared with: fitted (this workflow's, from the whole grid), paper (Eqs. 17-24 as printed) or a .parquet/.json file
+  short_waves:   # the short waves a record lacks, added below its band (vtdaf.inspection.short_waves; docs/model.md)
+    enabled: false   # true: every stretch completed `realisations` times; false: the records as measured
+    level: octave   # level of the added waves: octave (the record's shortest octave about the stretch), whole (its whole band's) or a lambda in [0, 1)
+    realisations: 1   # random parts per stretch, each run at every speed [-]
+    seed: 0   # seed of the random parts (with the stretch and the realisation) [-]
 
 # --- calibration (snakemake -j2 calibration; not part of `all`): the free keys fitted to a site's measured
 # statistics (the targets file) by weighted least squares on fixed seeds, with standard errors; the fitted

@@ -212,6 +212,10 @@ def test_scenario_over_a_record_in_metres_unfiltered_is_todays_scenario_bit_for_
 
 
 def test_stretch_for_model_slices_or_interpolates():
+    """On the record's grid: its samples.  Finer: band-limited interpolation, which on the record's samples
+    gives the samples and in between the sine itself (the closed form) to 3e-5 of its amplitude, where a
+    linear one is off by up to h²/8 |z''| = 1.6e-4.  (This test asserted the linear midway values before the
+    interpolation became band-limited.)"""
     x = 100.0 + DX * np.arange(2001)
     z = np.sin(x / 7.0)
     same = lp.stretch_for_model(z, x, DX, 150.0, 306.18, DX)
@@ -219,7 +223,9 @@ def test_stretch_for_model_slices_or_interpolates():
     fine = lp.stretch_for_model(z, x, DX, 150.0, 306.18, 0.025)
     assert fine.size == 12249
     assert np.array_equal(fine[::10], z[200:200 + 1225])  # on the record's samples: the samples
-    assert np.allclose(fine[5::10], 0.5 * (z[200:1425] + z[201:1426]), rtol=0, atol=1e-15)  # midway: linear
+    xq = 150.0 + 0.025 * np.arange(12249)
+    assert np.max(np.abs(fine - np.sin(xq / 7.0))) < 3e-5
+    assert np.max(np.abs(np.interp(xq, x, z) - np.sin(xq / 7.0))) > 1.5e-4  # what linear would give
     with pytest.raises(ValueError, match="--from-m 500"):
         lp.stretch_for_model(z, x, DX, 500.0, 306.18, DX)
 

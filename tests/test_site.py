@@ -51,7 +51,9 @@ def test_the_default_site_section_validates_with_its_defaults_filled_in(tmp_path
     config = _validated({})
     entry = config["site"]["records"]["example_line"]
     assert entry == {"path": "examples/site/example_record.csv", "x_column": "position_m", "z_column": "profile_mm",
-                     "unit": "mm", "band_m": None, "filter": True, "second_z_column": None}
+                     "unit": "mm", "band_m": None, "filter": True, "second_z_column": None,
+                     "recording_filter": "none", "short_record": None}
+    assert config["site"]["short_waves"] == {"enabled": False, "level": "octave", "realisations": 1, "seed": 0}
     assert ws.site_path(entry["path"], ROOT) == str(ROOT / entry["path"])
     assert ws.site_records(config) == ["example_line"]
     assert config["site"]["speeds_kmh"] == [250, 350] and config["site"]["coefficients"] == "fitted"
@@ -180,7 +182,9 @@ def test_each_stretch_finds_the_records_own_lambda(paper_stretches):
 
 
 def test_the_comparison_flags_an_interval_beyond_the_fitted_grid():
-    """comparison(): a stretch whose λ interval reaches beyond 0.99 is flagged, φ at an end of 1 is NaN."""
+    """comparison(): a stretch whose λ interval reaches beyond 0.99 is flagged; φ at an end of 1 is φ at the
+    largest λ below 1, the rule ``vtdaf predict --profile`` keeps (this test asserted NaN there before the site
+    and the command shared one design answer, vtdaf.inspection.design.design_at_lambda)."""
     from vtdaf.inspection.design import load_coefficients
     from vtdaf.stats import predictor as pr
 
@@ -193,7 +197,10 @@ def test_the_comparison_flags_an_interval_beyond_the_fitted_grid():
     assert set(units) == set(table.columns)
     c = pr.PredictorCoefficients.paper()
     assert table["phi"].tolist() == [pytest.approx(pr.phi(350.0, lam, 0.95, c), rel=1e-15) for lam in (0.6, 0.985)]
-    assert table["beyond_fitted_lam"].tolist() == [False, True] and np.isnan(table["phi_high"].iloc[1])
+    assert table["beyond_fitted_lam"].tolist() == [False, True]
+    assert table["phi_high"].iloc[1] == pytest.approx(pr.phi(350.0, np.nextafter(1.0, 0.0), 0.95, c), rel=1e-15)
+    assert table["phi_high"].iloc[1] > table["phi"].iloc[1]
+    assert table["realisation"].tolist() == [0, 0] and table["phi_eff"].isna().all()  # no λ for the DAF given
     assert table["daf_design"].iloc[0] == pytest.approx(1.2 + 0.1 * np.log(-1 / np.log(0.95)), rel=1e-15)
     assert not table["speed_outside_fit"].any()
 
@@ -261,12 +268,13 @@ def test_the_site_target_writes_every_table_with_units(site_runs):
     d = site_runs["2"] / "results/site/example_line"
     names = sorted(str(p.relative_to(d)) for p in d.rglob("*") if p.is_file())
     assert names == ["daf/stretch000_v350.parquet", "daf/stretch001_v350.parquet", "daf/stretch002_v350.parquet",
-                     "design_daf.png", "fits.parquet", "profiles.parquet", "runs/stretch000_v350.parquet",
-                     "runs/stretch001_v350.parquet", "runs/stretch002_v350.parquet", "stretches.parquet",
-                     "summary.csv", "summary.parquet"]
+                     "design_daf.png", "effective.parquet", "fits.parquet", "profiles.parquet", "realisations.parquet",
+                     "runs/stretch000_v350.parquet", "runs/stretch001_v350.parquet", "runs/stretch002_v350.parquet",
+                     "spread.csv", "spread.parquet", "stretches.parquet", "summary.csv", "summary.parquet"]
     cfg = load_config(ROOT / "config.yaml", overlays=[SMALL])
     kinds = {"stretches.parquet": "site_stretches", "profiles.parquet": "site_profiles", "fits.parquet": "site_fits",
-             "summary.parquet": "site_summary"}
+             "summary.parquet": "site_summary", "realisations.parquet": "site_realisations",
+             "effective.parquet": "site_effective", "spread.parquet": "site_spread"}
     for p in d.rglob("*.parquet"):
         meta = read_metadata(p)
         assert meta["config_hash"] == cfg.config_hash() and meta["config"] == cfg.to_dict(), p
@@ -327,7 +335,7 @@ def test_the_site_tables_hold_the_librarys_numbers(site_runs, tmp_path):
 def test_j1_and_j2_write_identical_site_tables(site_runs):
     a, b = (site_runs[j] / "results/site" for j in ("2", "1"))
     files = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
-    assert len(files) == 12 and files == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
+    assert len(files) == 16 and files == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
     differ = [str(p) for p in files if (a / p).read_bytes() != (b / p).read_bytes()]
     assert not differ
 
@@ -372,3 +380,79 @@ def test_the_default_target_runs_no_site_rule(tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", r.stdout + r.stderr, flags=re.M))
     assert counts["site_stretches"] == "1" and counts["normalisation"] == "1" and counts["fig_site"] == "1"
+
+
+DIRECT_ETA = """
+import sys
+import numpy as np
+from vtdaf.model.params import load_config
+from vtdaf.model.simulate import build_model
+from vtdaf.stats.scenario_fit import run_on_profile
+
+config, overlay, eta_file, out = sys.argv[1:5]
+lam, v = (float(a) for a in sys.argv[5:7])
+cfg = load_config(config, overlays=[overlay])
+res = run_on_profile(build_model(cfg), v, np.load(eta_file), label="direct", lam=lam)
+res.daf.to_parquet(out)
+"""
+
+
+@pytest.fixture(scope="module")
+def completed_site(site_runs, tmp_path_factory):
+    """The small site run again with its records completed, two realisations a stretch (a copy of the
+    uncompleted run's directory: the model is not made again)."""
+    import shutil
+
+    d = tmp_path_factory.mktemp("site_completed") / "run"
+    shutil.copytree(site_runs["2"], d, symlinks=True)
+    over = d / "completed.yaml"
+    over.write_text(yaml.safe_dump({"site": {"short_waves": {"enabled": True, "realisations": 2, "seed": 3}}}))
+    r = snakemake("--directory", str(d), "--configfile", str(SMALL), str(over), "-j2", "site")
+    assert r.returncode == 0, r.stderr[-5000:]
+    return d, over
+
+
+@needs_snakemake
+@pytest.mark.workflow
+def test_a_completed_site_runs_every_realisation_and_keeps_the_record(site_runs, completed_site, tmp_path):
+    """site.short_waves: every stretch completed twice (stretchNNN_r00, _r01), the record's part of each profile
+    the uncompleted run's bit for bit, each run's DAF sample run_on_profile's over record + added part, and the
+    spread table the summary's own mean, sd, min and max over the realisations; λ for the DAF beside the
+    whole-band λ in the summary."""
+    d, over = completed_site
+    res = d / "results/site/example_line"
+    daf_names = sorted(p.name for p in (res / "daf").iterdir() if "_r" in p.name)  # beside the copied plain run's
+    assert daf_names == [f"stretch{k:03d}_r{r:02d}_v350.parquet" for k in range(3) for r in range(2)]
+    plain = pd.read_parquet(site_runs["2"] / "results/site/example_line/profiles.parquet")
+    prof = pd.read_parquet(res / "profiles.parquet")
+    assert (plain["added_m"] == 0).all() and (plain["realisation"] == 0).all()
+    for r in (0, 1):
+        part = prof[prof["realisation"] == r].reset_index(drop=True)
+        assert np.array_equal(part["record_eta_m"], plain["eta_m"])
+        assert np.array_equal(part["eta_m"], part["record_eta_m"] + part["added_m"])
+        assert (part.groupby("stretch")["added_m"].std() > 0).all()
+    runs = pd.read_parquet(res / "realisations.parquet")
+    assert runs["seed"].nunique() == 6 and (runs["level"] == "octave").all()
+    # one run against the library, in a process of one BLAS thread
+    st = pd.read_parquet(res / "stretches.parquet")
+    sel = (prof["stretch"] == 2) & (prof["realisation"] == 1)
+    np.save(tmp_path / "eta.npy", prof.loc[sel, "eta_m"].to_numpy())
+    merged = merge_config(yaml.safe_load(SMALL.read_text()), yaml.safe_load(over.read_text()))
+    (tmp_path / "overlay.yaml").write_text(yaml.safe_dump(merged))
+    r = subprocess.run([sys.executable, "-c", DIRECT_ETA, str(ROOT / "config.yaml"), str(tmp_path / "overlay.yaml"),
+                        str(tmp_path / "eta.npy"), str(tmp_path / "direct.parquet"), repr(float(st["lam"].iloc[2])),
+                        "350.0"], capture_output=True, text=True, timeout=300, env={**os.environ, **ONE_THREAD})
+    assert r.returncode == 0, r.stderr[-3000:]
+    pd.testing.assert_frame_equal(pd.read_parquet(res / "daf/stretch002_r01_v350.parquet"),
+                                  pd.read_parquet(tmp_path / "direct.parquet"), check_exact=True)
+    summary = pd.read_parquet(res / "summary.parquet")
+    spread = pd.read_parquet(res / "spread.parquet")
+    assert len(summary) == 6 and len(spread) == 3 and (spread["realisations"] == 2).all()
+    g = summary.groupby("stretch")
+    assert np.allclose(spread["mu_mean"], g["mu"].mean(), rtol=1e-15)
+    assert np.allclose(spread["daf_design_sd"], g["daf_design"].std(ddof=1), rtol=1e-12)
+    assert np.array_equal(spread["daf_design_max"], g["daf_design"].max())
+    eff = pd.read_parquet(res / "effective.parquet")
+    assert np.array_equal(summary.drop_duplicates("stretch")["lam_eff"], eff["lam_eff"])
+    assert ((eff["lam_eff_low"] < eff["lam_eff"]) & (eff["lam_eff"] < eff["lam_eff_high"])).all()
+    assert np.allclose(eff["weight_measured"] + eff["weight_unmeasured_short"] + eff["weight_unmeasured_long"], 1.0)

@@ -106,6 +106,9 @@ def _add_record_options(p, *, positional: bool) -> None:
                         "spectrum's band (default: the spectrum's band)")
     p.add_argument("--no-filter", action="store_true",
                    help="use the record as read (no detrending, no band-limiting filter)")
+    p.add_argument("--recording-filter", default="none", metavar="none|butterworth:N",
+                   help="what the recording car's own filter did inside --band: none (flat; default) or a zero-phase "
+                        "Butterworth band-pass of order N at the band's edges")
     p.add_argument("--max-gap-m", type=float, default=1.0, help="longest gap bridged [m] (default 1)")
     p.add_argument("--spacing-tolerance", type=float, default=0.01,
                    help="allowed relative deviation of the spacing from its median (default 0.01)")
@@ -137,6 +140,55 @@ def _effective(args, spec, cfg, speeds):
                                     confidence=getattr(args, "confidence", CONFIDENCE))
 
 
+def _add_completion_options(p) -> None:
+    p.add_argument("--complete", action="store_true",
+                   help="with --profile: add the short waves the record's band lacks (a random part of the power "
+                        "the band-limiting filter took away, at --level; or --short-record)")
+    p.add_argument("--short-record", metavar="FILE",
+                   help="with --complete: a measured record of the short waves (rail-roughness trolley, 0.01-1.5 m; "
+                        "same columns and unit as the record) used instead of the random part")
+    p.add_argument("--short-band", type=float, nargs=2, metavar=("LOW", "HIGH"),
+                   help="the band the short-wave record measured [m] (default: four of its samples to the "
+                        "record's band)")
+
+
+def _short_waves(args):
+    """The completion asked for (:class:`vtdaf.inspection.short_waves.ShortWaves`), or None; bad options fail
+    before the record is read or a model built."""
+    from vtdaf.inspection.short_waves import ShortWaves
+
+    if not getattr(args, "complete", False):
+        if getattr(args, "short_record", None) or getattr(args, "short_band", None):
+            raise ValueError("--short-record and --short-band need --complete")
+        return None
+    if args.profile is None:
+        raise ValueError("--complete needs --profile (a generated profile has every wave)")
+    _check_level(args)
+    return ShortWaves(level=args.level, realisations=1, seed=args.seed, record=args.short_record,
+                      record_band_m=tuple(args.short_band) if args.short_band else None,
+                      z_column=args.z_column, x_column=args.x_column, unit=args.unit)
+
+
+def _completion(args, spec, cfg, short_waves, from_m, length):
+    """The part added to the stretch from ``from_m`` (:func:`vtdaf.inspection.short_waves.added_part`)."""
+    from vtdaf.inspection.line_profile import WINDOW_M
+    from vtdaf.inspection.records import read_record
+    from vtdaf.inspection.short_waves import added_part
+
+    short = None
+    if short_waves.record is not None:
+        short = read_record(short_waves.record, x_column=args.x_column, z_column=args.z_column, unit=args.unit,
+                            spacing_tolerance=args.spacing_tolerance, max_gap_m=args.max_gap_m)
+    return added_part(spec, cfg, short_waves, from_m=from_m, length_m=length, stretch=0, realisation=0,
+                      window_m=WINDOW_M, short_record=short)
+
+
+def _completion_words(c) -> str:
+    if c.source != "random":
+        return f"the short-wave record {c.source}"
+    return f"a random part at lambda {c.level_lam:.4g} ({c.level}), generator seed {c.seed}"
+
+
 def _record(args, cfg, path, *, fitted: bool):
     """The record of ``path`` read as ``args`` say, made ready for the fit
     (:func:`vtdaf.inspection.line_profile.load_record`).  ``fitted``: λ is fitted over the record's band, which
@@ -144,7 +196,7 @@ def _record(args, cfg, path, *, fitted: bool):
     from vtdaf.inspection.line_profile import load_record
 
     return load_record(path, cfg, tuple(args.band) if args.band else None, filtered=not args.no_filter,
-                       fitted=fitted, x_column=args.x_column, z_column=args.z_column, unit=args.unit,
+                       fitted=fitted, recording_filter=args.recording_filter, x_column=args.x_column, z_column=args.z_column, unit=args.unit,
                        second_z_column=args.second_z_column, rails=args.rails,
                        spacing_tolerance=args.spacing_tolerance, max_gap_m=args.max_gap_m)
 
@@ -179,6 +231,7 @@ def _cmd_scenario(args) -> int:
         raise ValueError("--lam and --profile exclude each other: a record has its own lambda")
     if args.profile is None and args.from_m is not None:
         raise ValueError("--from-m needs --profile")
+    short_waves = _short_waves(args)
     v, lam, seed = check_scenario(args.speed, 0.0 if args.lam is None else args.lam, args.seed)
     cfg, path = _config(args)
     log = sys.stderr
@@ -212,6 +265,13 @@ def _cmd_scenario(args) -> int:
                   file=log)
         est = stretch_lambda(spec, from_m + 0.5 * length, WINDOW_M)
         sid = record_scenario_id(v, Path(rec.path).stem, from_m)
+        completion = None
+        record_eta = eta
+        if short_waves is not None:
+            completion = _completion(args, spec, cfg, short_waves, from_m, length)
+            eta = eta + completion.added_m
+            sid = f"{sid}_completed"
+            print(f"vtdaf: completed below {spec.band_m[0]:g} m: {_completion_words(completion)}", file=log)
         print(f"vtdaf: running {sid}: the record from {from_m:g} m under the {length:g} m track "
               f"({cfg.solver.run_length_m:g} m at {v:g} km/h, dt = {cfg.solver.dt_s:g} s, reference: "
               f"{cfg.daf.reference}); its lambda around the stretch {est.lam:.4g} [{est.lam_low:.4g}, "
@@ -220,9 +280,15 @@ def _cmd_scenario(args) -> int:
         lam, seed = res.lam, res.seed
         scen = {"v_kmh": v, "record": rec.path, "from_m": from_m, "lam": est.lam, "lam_ci": [est.lam_low, est.lam_high],
                 "filtered": spec.filtered, "band_m": list(spec.band_m)}
+        if completion is not None:
+            scen["completion"] = {"level": completion.level, "level_lam": completion.level_lam,
+                                  "seed": completion.seed, "source": completion.source,
+                                  "added_rms_mm": float(np.sqrt(np.mean(completion.added_m ** 2))) * 1e3}
     summary = res.summary()
     if spec is not None:
         summary.update({"record": spec.record.path, "from_m": scen["from_m"], "lam_ci": scen["lam_ci"]})
+        if "completion" in scen:
+            summary["completion"] = scen["completion"]
     summary["reading"] = reading_summary(cfg)
     if args.out:
         out = Path(args.out)
@@ -232,6 +298,17 @@ def _cmd_scenario(args) -> int:
             (out / "daf" / f"{sid}.parquet", res.daf, "daf", DAF_UNITS),
             (out / "histories" / f"{sid}.parquet", hist, "history", hist_units),
         ]
+        if spec is not None:  # the profile the car ran over: the record's part and what completion added
+            import pandas as pd
+
+            from vtdaf.inspection.site import PROFILE_UNITS
+
+            added = np.zeros_like(eta) if completion is None else completion.added_m
+            x = cfg.irregularity.dx_m * np.arange(eta.size)
+            prof = pd.DataFrame({"stretch": np.zeros(eta.size, dtype=np.int64),
+                                 "realisation": np.zeros(eta.size, dtype=np.int64), "x_m": x,
+                                 "record_x_m": from_m + x, "record_eta_m": record_eta, "added_m": added, "eta_m": eta})
+            tables.append((out / "profiles" / f"{sid}.parquet", prof, "site_profiles", PROFILE_UNITS))
         for p, df, kind, units in tables:
             io.write_table(df, p, kind=kind, units=units, config=cfg, scenario=scen)
             print(f"vtdaf: wrote {p}", file=log)
@@ -405,7 +482,7 @@ def _cmd_predict(args) -> int:
 def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
     """``vtdaf predict --profile``: φ at the record's λ and at both ends of its interval, per speed: λ for the
     DAF at that speed (default) or the whole band's, the other printed beside it."""
-    from vtdaf.inspection.design import design_daf
+    from vtdaf.inspection.design import design_at_lambda
     from vtdaf.inspection.effective_lambda import widened_whole_band
     from vtdaf.inspection.line_profile import LAM_FITTED_MAX
     from vtdaf.inspection.lambda_fit import estimate, octave_estimates, shape_test, tapered_periodogram
@@ -422,7 +499,6 @@ def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
                                                              shape_test(bands, pg.inflation))
     effective = _effective(args, spec, cfg, speeds) if args.lambda_reading == "effective" else []
     critical = track_critical_speed(cfg)
-    one_below = float(np.nextafter(1.0, 0.0))
     records, warnings = [], []
     for i, v in enumerate(speeds):
         if effective:
@@ -430,18 +506,14 @@ def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
             lam, lo, hi = e.lam, e.lam_low, e.lam_high
         else:  # the whole band's λ with its exact interval, as before λ at a speed (the widened one beside it)
             lam, lo, hi = est.lam, est.lam_low, est.lam_high
-        if hi > LAM_FITTED_MAX or lam > LAM_FITTED_MAX:
-            warnings.append(f"at {v:g} km/h the record's lambda {lam:.6g} (interval {lo:.6g}-{hi:.6g}) reaches "
-                            f"beyond the lambda range the predictor was fitted on (up to {LAM_FITTED_MAX:g}): "
-                            f"extrapolated")
-        at = {key: design_daf([v], p, coef, lam=min(value, one_below), critical=critical)
-              for key, value in (("lam", lam), ("lo", lo), ("hi", hi), ("whole", est.lam))}
-        warnings += [w for w in at["lam"].warnings if w not in warnings]
-        rec = dict(at["lam"].records[0])
-        rec.update(lam_ci=[lo, hi], phi_ci=[at["lo"].records[0]["phi"], at["hi"].records[0]["phi"]],
+        answer = design_at_lambda(v, p, coef, lam, lo, hi, critical=critical)
+        whole = design_at_lambda(v, p, coef, est.lam, est.lam_low, est.lam_high, critical=critical)
+        warnings += [w for w in answer.warnings if w not in warnings]
+        rec = dict(answer.record)
+        rec.update(lam_ci=[lo, hi], phi_ci=[answer.phi_low, answer.phi_high],
                    lambda_reading=args.lambda_reading, lam_whole=est.lam, lam_whole_ci=[est.lam_low, est.lam_high],
                    lam_whole_ci_widened=[whole_lo, whole_hi], lam_whole_ci_method=whole_method,
-                   phi_whole=at["whole"].records[0]["phi"],
+                   phi_whole=whole.phi,
                    record=spec.record.path, band_m=list(spec.band_m), extrapolated=bool(hi > LAM_FITTED_MAX),
                    reading=reading_summary(cfg))
         if effective:
@@ -552,7 +624,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "DAF summary.", epilog=EXAMPLES["scenario"], formatter_class=raw)
     s.add_argument("--speed", type=float, required=True, help="train speed [km/h]")
     s.add_argument("--lam", type=float, help="track-spectrum cumulative probability, in [0, 1) (a generated profile)")
-    s.add_argument("--seed", type=int, default=0, help="irregularity realisation (default 0)")
+    s.add_argument("--seed", type=int, default=0, help="irregularity realisation (default 0); with --complete, the seed of the added part")
     s.add_argument("--profile", metavar="FILE", help="run over a measured record instead of a generated profile")
     s.add_argument("--from-m", type=float, help="with --profile: the record position [m] where the model's track "
                                                 "starts (default: the record's start)")
@@ -560,6 +632,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", help="directory for the Parquet artifacts (runs/, daf/, histories/)")
     s.add_argument("--json", action="store_true", help="print the summary as one JSON line")
     _add_record_options(s, positional=False)
+    _add_completion_options(s)
+    _add_level_option(s)
     s.set_defaults(func=_cmd_scenario)
     r = sub.add_parser("profile", help="what a measured track record says: its lambda, spectrum and Table 7 measures",
                        description="Read a measured vertical-profile record and report its PSD against the Eq. 7 "

@@ -214,6 +214,20 @@ def validate_site(config: dict, schema: dict, basedir: str | Path | None = None)
         band = entry["band_m"]
         if band is not None and not band[0] < band[1]:
             raise ConfigError(f"{key}.band_m: {band!r}; allowed: [short, long] with 0 < short < long [m]")
+        short = entry.get("short_record")
+        if short:
+            if site_path(short["path"], basedir) is None:
+                raise ConfigError(f"{key}.short_record.path: no such file {short['path']}")
+            if not short["band_m"][0] < short["band_m"][1]:
+                raise ConfigError(f"{key}.short_record.band_m: {short['band_m']!r}; allowed: [short, long] with "
+                                  f"0 < short < long [m]")
+            if band is not None and not short["band_m"][0] < band[0]:
+                raise ConfigError(f"{key}.short_record.band_m: {short['band_m']!r} overlaps none of the waves the "
+                                  f"record lacks (shorter than its band's {band[0]:g} m)")
+    waves_schema = schema["properties"]["site"]["properties"]["short_waves"]["properties"]
+    waves = site.setdefault("short_waves", {})
+    for k, sub in waves_schema.items():
+        waves.setdefault(k, copy.deepcopy(sub["default"]))
     unknown = [r for r in site["run"] if r not in site["records"]]
     if unknown:
         raise ConfigError(f"site.run: {unknown[0]!r} is not a record of site.records "
@@ -487,9 +501,10 @@ def irregularity_tables(cfg: ModelConfig, lam: float, seed: int):
 def scenario_run(v_kmh: float, lam: float, seed: int, x, eta, cfg: ModelConfig, prepared=None, model=None):
     """Run one scenario over its irregularity sample (``x`` [m] from 0 every ``irregularity.dx_m``, ``eta`` [m]).
 
-    The run is made on ``prepared`` (a :class:`vtdaf.model.prepared.Prepared`, e.g. the model stage's file,
-    no scipy or pandas needed) when the config's method at this speed is the explicit one, else on ``model``
-    (a :class:`vtdaf.model.simulate.Model`, built here when not given).  Returns (peaks columns, history
+    The run is :func:`vtdaf.model.profile_run.run_profile`'s: on ``prepared`` (a
+    :class:`vtdaf.model.prepared.Prepared`, e.g. the model stage's file, no scipy or pandas needed) when the
+    config's method at this speed is the explicit one, else on ``model`` (a :class:`vtdaf.model.simulate.Model`,
+    built there when not given).  Returns (peaks columns, history
     columns, history units) for :func:`vtdaf.io.write_columns`; the peaks carry
     :data:`vtdaf.model.prepared.PEAKS_UNITS`.
     """
@@ -501,13 +516,9 @@ def scenario_run(v_kmh: float, lam: float, seed: int, x, eta, cfg: ModelConfig, 
     if x.size < 2 or not math.isclose(x[1] - x[0], dx, rel_tol=1e-12) or x[0] != 0.0:
         raise prep_mod.SimulationError(f"{scenario_id(v_kmh, lam, seed)}: the irregularity table is not sampled "
                                        f"from 0 every irregularity.dx_m = {dx:g} m")
-    if prepared is not None and prep_mod.run_method(cfg, v_kmh) == "explicit":
-        run, daf_fasteners = prep_mod.run(prepared, v_kmh, eta, dx, label=label), prepared.daf_fasteners
-    else:
-        from vtdaf.model.simulate import build_model, run_dynamic
+    from vtdaf.model.profile_run import run_profile
 
-        model = model if model is not None else build_model(cfg)
-        run, daf_fasteners = run_dynamic(model, v_kmh, eta, dx, label=label), model.daf_fasteners()
+    run, daf_fasteners = run_profile(cfg, v_kmh, eta, prepared=prepared, model=model, label=label)
     hist, hist_units = prep_mod.history_table_columns(run, v_kmh, lam, seed)
     return prep_mod.peaks_columns(run, daf_fasteners, v_kmh, lam, seed), hist, hist_units
 

@@ -49,9 +49,10 @@ TABLE7_SOURCES = [p for p in _layer("model", "inspection")
                                       "management.py", "io.py", "paper.py")]
 # inspection/site.py is read by the site rules alone (workflow/rules/site.smk).
 STUDY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py", "sensitivity.py", "site.py",
-                                                              "daf_wavelengths.py", "effective_lambda.py"))
+                                                              "daf_wavelengths.py", "effective_lambda.py",
+                                                              "short_waves.py"))
 SENSITIVITY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py", "site.py", "daf_wavelengths.py",
-                                                                    "effective_lambda.py"))
+                                                                    "effective_lambda.py", "short_waves.py"))
 FIGURE_SOURCES = [*SENSITIVITY_SOURCES, str(_PKG / "figures.py")]
 
 
@@ -152,7 +153,11 @@ def sensitivity_description(wildcards):
 SITE = config["site"]
 SITE_RECORDS = ws.site_records(config)
 SITE_SPEEDS = [float(v) for v in SITE["speeds_kmh"]]
-SITE_SOURCES = [*STUDY_SOURCES, str(_PKG / "inspection" / "site.py")]
+# the site's stretches also take λ for the DAF (the model's receptances) and the short waves a record lacks
+SITE_SOURCES = [*STUDY_SOURCES, *(str(_PKG / layer / f) for layer, f in (
+    ("inspection", "site.py"), ("inspection", "short_waves.py"), ("inspection", "effective_lambda.py"),
+    ("model", "daf_wavelengths.py"), ("model", "diagnosis.py")))]
+SITE_SHORT_WAVES = SITE["short_waves"]
 # a run job: the model layer and the site module (which imports the records and fits in its other functions)
 SITE_RUN_SOURCES = [*MODEL_SOURCES, str(_PKG / "inspection" / "site.py")]
 SITE_FIGURE = "results/site/{record}/design_daf"
@@ -169,25 +174,36 @@ def site_record_entry(wildcards):
     return SITE["records"][wildcards.record]
 
 
-def site_stretch_ids(record):
-    """The stretches of a record, read from its checkpoint's table once it has run."""
+def site_profile_names(record):
+    """The profile runs of a record (``stretch007``, or ``stretch007_r02`` when completed), read from its
+    checkpoint's runs table once it has run."""
+    from vtdaf.inspection.site import profile_name
     from vtdaf.io import read_columns
 
-    table = checkpoints.site_stretches.get(record=record).output.stretches
-    return [int(k) for k in read_columns(table, ["stretch"], kind="site_stretches")[0]]
+    table = checkpoints.site_stretches.get(record=record).output.realisations
+    ks, rs = read_columns(table, ["stretch", "realisation"], kind="site_realisations")
+    return [profile_name(k, r, SITE_SHORT_WAVES["enabled"]) for k, r in zip(ks, rs)]
 
 
 def site_daf_files(wildcards):
-    """The DAF samples of every (stretch, speed) of a record, stretch by stretch."""
-    return [f"results/site/{wildcards.record}/daf/stretch{k:03d}_v{ws.number_name(v)}.parquet"
-            for k in site_stretch_ids(wildcards.record) for v in SITE_SPEEDS]
+    """The DAF samples of every (profile run, speed) of a record, run by run."""
+    return [f"results/site/{wildcards.record}/daf/{name}_v{ws.number_name(v)}.parquet"
+            for name in site_profile_names(wildcards.record) for v in SITE_SPEEDS]
 
 
 def site_reference_input(wildcards):
-    """σ0 of a stretch run: the grid's one quasi-static table, or the reference-speed run over the same stretch."""
+    """σ0 of a profile run: the grid's one quasi-static table, or the reference-speed run over the same profile."""
     if MODEL.daf.reference == "quasi_static":
         return "results/reference/quasi_static.parquet"
-    return f"results/site/{wildcards.record}/reference/stretch{wildcards.k}.parquet"
+    return f"results/site/{wildcards.record}/reference/{wildcards.profile}.parquet"
+
+
+def site_short_record_file(wildcards):
+    """A record's measured short-wave record, where completion is on and the record has one."""
+    short = SITE["records"][wildcards.record].get("short_record")
+    if not SITE_SHORT_WAVES["enabled"] or not short:
+        return []
+    return [ws.site_path(short["path"], workflow.basedir)]
 
 
 def site_coefficients_input(wildcards):

@@ -1,31 +1,38 @@
 # Your own line (snakemake -j2 site; not part of `all`): the measured records of config `site.records`, each cut
 # into stretches as long as the model's track (vtdaf.inspection.site).  Per record: its stretches and their λ
-# (a checkpoint: how many stretches a record holds is known once it is read), one run of every speed over every
-# stretch on the model prepared once per config (its peaks and DAF sample), the fits of every sample, the
-# comparison with the predictor at each stretch's λ and the design DAF along the line:
-#   results/site/<record>/stretches.parquet, profiles.parquet, runs/, daf/, fits.parquet, summary.parquet
-#   (and .csv), design_daf.png
+# (a checkpoint: how many stretches a record holds is known once it is read), with site.short_waves the short
+# waves each stretch lacks added K times (vtdaf.inspection.short_waves), one run of every speed over every
+# profile on the model prepared once per config (its peaks and DAF sample), the fits of every sample, the
+# comparison with the predictor at each stretch's λ and at λ for the DAF, and the design DAF along the line:
+#   results/site/<record>/stretches.parquet, profiles.parquet, realisations.parquet, effective.parquet, runs/,
+#   daf/, fits.parquet, summary.parquet and spread.parquet (and .csv), design_daf.png
 
 
 wildcard_constraints:
     record="|".join(re.escape(r) for r in SITE["records"]) or "(?!)",
-    k=r"\d\d\d+",
+    profile=r"stretch\d\d\d+(_r\d\d+)?",
 
 
-# The record read and checked, its stretches and the λ of each (with its interval), and the profile under the
-# model's track of every stretch (the record band-limited as config `filter` says, on the model's grid).
+# The record read and checked, its stretches and the λ of each (with its interval) and λ for the DAF at every
+# speed, and the profile under the model's track of every stretch (the record band-limited as config `filter`
+# says, on the model's grid), completed K times with the short waves it lacks where site.short_waves says so.
 checkpoint site_stretches:
     input:
         record=site_record_file,
+        short_record=site_short_record_file,
         sources=SITE_SOURCES,
     output:
         stretches="results/site/{record}/stretches.parquet",
         profiles="results/site/{record}/profiles.parquet",
+        realisations="results/site/{record}/realisations.parquet",
+        effective="results/site/{record}/effective.parquet",
     params:
         config_hash=CONFIG_HASH,
         entry=site_record_entry,
         spacing_m=SITE["stretch_spacing_m"],
         window_m=SITE["window_m"],
+        short_waves=SITE_SHORT_WAVES,
+        speeds_kmh=SITE_SPEEDS,
     log:
         "logs/site/{record}/stretches.log",
     benchmark:
@@ -45,15 +52,15 @@ rule site_reference:
         model=rules.model.output.model,
         sources=SITE_RUN_SOURCES,
     output:
-        peaks="results/site/{record}/reference/stretch{k}.parquet",
+        peaks="results/site/{record}/reference/{profile}.parquet",
     params:
         config_hash=CONFIG_HASH,
         entry=site_record_entry,
     priority: 40
     log:
-        "logs/site/{record}/reference/stretch{k}.log",
+        "logs/site/{record}/reference/{profile}.log",
     benchmark:
-        "benchmarks/out/site/{record}/reference/stretch{k}.tsv"
+        "benchmarks/out/site/{record}/reference/{profile}.tsv"
     threads: 1
     resources:
         mem_mb=500,
@@ -70,15 +77,15 @@ rule site_dynamics:
         reference=site_reference_input,
         sources=SITE_RUN_SOURCES,
     output:
-        peaks="results/site/{record}/runs/stretch{k}_v{v}.parquet",
-        daf="results/site/{record}/daf/stretch{k}_v{v}.parquet",
+        peaks="results/site/{record}/runs/{profile}_v{v}.parquet",
+        daf="results/site/{record}/daf/{profile}_v{v}.parquet",
     params:
         config_hash=CONFIG_HASH,
         entry=site_record_entry,
     log:
-        "logs/site/{record}/stretch{k}_v{v}.log",
+        "logs/site/{record}/{profile}_v{v}.log",
     benchmark:
-        "benchmarks/out/site/{record}/stretch{k}_v{v}.tsv"
+        "benchmarks/out/site/{record}/{profile}_v{v}.tsv"
     threads: 1
     resources:
         mem_mb=500,
@@ -100,17 +107,21 @@ rule site_fit:
         "../scripts/site_fit.py"
 
 
-# Each (stretch, speed): the sample's design DAF at p beside the predictor's φ(v, λ, p) at the stretch's λ and
-# at both ends of its interval.
+# Each (stretch, realisation, speed): the sample's design DAF at p beside the predictor's φ(v, λ, p) at the
+# stretch's whole-band λ and at λ for the DAF at the speed, each with the ends of its interval; and per
+# (stretch, speed) the spread of the DAF statistics over the realisations of the completed short waves.
 rule site_summary:
     input:
         stretches=rules.site_stretches.output.stretches,
+        effective=rules.site_stretches.output.effective,
         fits=rules.site_fit.output.table,
         coefficients=site_coefficients_input,
         sources=SITE_SOURCES,
     output:
         table="results/site/{record}/summary.parquet",
         csv="results/site/{record}/summary.csv",
+        spread="results/site/{record}/spread.parquet",
+        spread_csv="results/site/{record}/spread.csv",
     params:
         p=SITE["p"],
         coefficients=SITE["coefficients"],

@@ -264,6 +264,68 @@ properties:
                 detrend and band-limit the record to the fit band (zero-phase Butterworth) before lambda is fitted and
                 the car runs over it; false - the record as read (one already band-limited) [-]
               default: true
+            recording_filter:
+              type: string
+              pattern: "^(none|butterworth:([1-9]|1[0-2]))$"
+              description: >-
+                what the recording car's own filter did inside band_m: none - flat (the record holds the band as it
+                is); butterworth:N - a zero-phase Butterworth band-pass of order N at the band's edges [-]
+              default: none
+            short_record:
+              description: >-
+                a measured record of the short waves (rail-roughness trolley or corrugation analyser) used, with
+                site.short_waves enabled, instead of the random part; null - none
+              oneOf:
+                - type: "null"
+                - type: object
+                  additionalProperties: false
+                  required: [path, band_m]
+                  properties:
+                    path: {type: string, minLength: 1, description: "its CSV or Parquet file, looked up as path is [-]"}
+                    band_m:
+                      type: array
+                      description: band of wavelengths it measured, [short, long] [m]
+                      items: {type: number, exclusiveMinimum: 0}
+                      minItems: 2
+                      maxItems: 2
+                    x_column: {type: string, default: position_m, description: "column of the positions [m]"}
+                    z_column: {type: string, default: profile_mm, description: "column of the profile [unit]"}
+                    unit: {type: string, enum: [mm, m], default: mm, description: "unit of the profile column [-]"}
+              default: null
+      short_waves:
+        type: object
+        description: >-
+          completion of the records' short waves: the power the band-limiting filter took away below each
+          record's band, added as random parts drawn by the model's own generator on the model's grid
+          (vtdaf.inspection.short_waves); the waves longer than the band are never completed
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled:
+            type: boolean
+            description: complete the records (false - run the records as measured) [-]
+            default: false
+          level:
+            description: >-
+              level of the added waves: octave (the lambda of the record's shortest octave about the stretch),
+              whole (its whole band's lambda) or a lambda in [0, 1) [-]
+            oneOf:
+              - type: string
+                enum: [octave, whole]
+              - type: number
+                minimum: 0
+                exclusiveMaximum: 1
+            default: octave
+          realisations:
+            type: integer
+            description: random parts per stretch, each run at every speed (K >= 1) [-]
+            minimum: 1
+            default: 1
+          seed:
+            type: integer
+            description: seed of the random parts (with the stretch and the realisation) [-]
+            minimum: 0
+            default: 0
       run:
         type: array
         description: the records run, in this order (empty - all of them) [-]

@@ -1,6 +1,6 @@
-"""Site 2: one speed over one stretch of a record on the prepared model: its per-fastener peaks and its DAF
-sample of Eq. 11 (rule site_dynamics), or the run at daf.reference_speed_kmh that gives σ0 where daf.reference
-is run_5kmh (rule site_reference, its peaks only)."""
+"""Site 2: one speed over one profile run of a record (a stretch, completed or not) on the prepared model: its
+per-fastener peaks and its DAF sample of Eq. 11 (rule site_dynamics), or the run at daf.reference_speed_kmh
+that gives σ0 where daf.reference is run_5kmh (rule site_reference, its peaks only)."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
@@ -15,16 +15,17 @@ from vtdaf.stats.scenario_fit import RECORD_SEED
 
 t0 = time.perf_counter()
 wc = snakemake.wildcards
-k = int(wc.k)
 v = float(wc.v) if hasattr(wc, "v") else float(cfg.daf.reference_speed_kmh)
-sid, eta = io.read_columns(snakemake.input.profiles, ["stretch", "eta_m"], kind="site_profiles")
-eta = eta[sid == k]
+k, r = site.profile_ids(wc.profile)
+sid, rid, eta = io.read_columns(snakemake.input.profiles, ["stretch", "realisation", "eta_m"], kind="site_profiles")
+eta = eta[(sid == k) & (rid == r)]
 ids, lams, froms = io.read_columns(snakemake.input.stretches, ["stretch", "lam", "from_m"], kind="site_stretches")
 lam, from_m = float(lams[ids == k][0]), float(froms[ids == k][0])
-label = f"{wc.record}/stretch{k:03d}_v{ws.number_name(v)}"
+label = f"{wc.record}/{wc.profile}_v{ws.number_name(v)}"
 run, daf_fasteners = site.run_stretch(v, eta, cfg, prepared=prepared.load(snakemake.input.model, cfg), label=label)
 peaks = prepared.peaks_columns(run, daf_fasteners, v, lam, RECORD_SEED)
-where = {"record": wc.record, "record_path": snakemake.params.entry["path"], "stretch": k, "from_m": from_m}
+where = {"record": wc.record, "record_path": snakemake.params.entry["path"], "stretch": k, "realisation": r,
+         "profile": wc.profile, "from_m": from_m}
 meta = dict(config=cfg, scenario=ws.scenario_meta(v, lam, RECORD_SEED), extra={"site": where})
 io.write_columns(peaks, snakemake.output.peaks, kind="peaks", units=prepared.PEAKS_UNITS, **meta)
 if hasattr(snakemake.output, "daf"):

@@ -1,4 +1,4 @@
-"""Site 3: the fits of every (stretch, speed) DAF sample of a record (Gumbel least squares and ML, normal,
+"""Site 3: the fits of every (stretch, realisation, speed) DAF sample of a record (Gumbel least squares and ML, normal,
 K-S; vtdaf.stats.study.fit_scenario, as the grid's), one table."""
 from vtdaf import workflow_support as ws
 
@@ -7,7 +7,8 @@ from vtdaf import io
 from vtdaf.inspection import site
 
 paths = list(snakemake.input.dafs)
-table, units = site.fit_table([io.read_table(p, kind="daf") for p in paths],
-                              [io.read_metadata(p)["site"]["stretch"] for p in paths])
+where = [io.read_metadata(p)["site"] for p in paths]
+table, units = site.fit_table([io.read_table(p, kind="daf") for p in paths], [w["stretch"] for w in where],
+                              [w.get("realisation", 0) for w in where])
 io.write_table(table, snakemake.output.table, kind="site_fits", units=units, config=cfg,
                extra={"site": {"record": snakemake.wildcards.record}})

@@ -1,5 +1,6 @@
-"""Site 4: each (stretch, speed) of a record: the DAF sample's design value at p beside the predictor
-φ(v, λ, p) of Eq. 25 at the stretch's λ and at the ends of its interval (vtdaf.inspection.site.comparison)."""
+"""Site 4: each (stretch, realisation, speed) of a record: the DAF sample's design value at p beside the
+predictor φ(v, λ, p) of Eq. 25 at the stretch's whole-band λ and at λ for the DAF, each with the ends of its
+interval (vtdaf.inspection.site.comparison); and the spread over the realisations (vtdaf.inspection.site.spread)."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
@@ -15,9 +16,13 @@ elif choice == "fitted":
 else:
     coef = design.load_coefficients(files[0])
 table, units = site.comparison(io.read_table(snakemake.input.stretches, kind="site_stretches"),
-                               io.read_table(snakemake.input.fits, kind="site_fits"), snakemake.params.p, coef)
+                               io.read_table(snakemake.input.fits, kind="site_fits"), snakemake.params.p, coef,
+                               effective=io.read_table(snakemake.input.effective, kind="site_effective"))
+spread, spread_units = site.spread(table)
 # the coefficients named as configured, not by the resolved path
 extra = {"site": {"record": snakemake.wildcards.record, "p": float(snakemake.params.p), "coefficients": choice,
                   "coefficients_source": coef.source if choice in ws.SITE_COEFFICIENTS else choice}}
 io.write_table(table, snakemake.output.table, kind="site_summary", units=units, config=cfg, extra=extra)
 io.write_csv(table, snakemake.output.csv)
+io.write_table(spread, snakemake.output.spread, kind="site_spread", units=spread_units, config=cfg, extra=extra)
+io.write_csv(spread, snakemake.output.spread_csv)

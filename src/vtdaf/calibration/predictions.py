@@ -81,7 +81,8 @@ def predict(cfg, targets: list[Target], seeds, *, records: RecordCache | None = 
     """The model's value of every target under ``cfg`` on the passages of ``seeds`` (module docstring)."""
     from vtdaf.model.naming import scenario_id
     from vtdaf.model.scenario import irregularity, reference
-    from vtdaf.model.simulate import build_model, run_dynamic
+    from vtdaf.model.profile_run import run_profile
+    from vtdaf.model.simulate import build_model
     from vtdaf.stats.scenario_fit import run_on_profile
 
     seeds = [int(s) for s in seeds]
@@ -120,7 +121,7 @@ def predict(cfg, targets: list[Target], seeds, *, records: RecordCache | None = 
                 res = run_on_profile(model, v, eta, label=label, lam=0.0 if lam is None else lam, ref=ref)
                 run, daf = res.run, res.daf["daf"].to_numpy()
             else:
-                run, daf = run_dynamic(model, v, eta, cfg.irregularity.dx_m, label=label), None
+                run, daf = run_profile(cfg, v, eta, model=model, label=label)[0], None
             runs += 1
             wall += run.wall_s
             for j in idx:

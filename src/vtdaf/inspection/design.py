@@ -160,3 +160,56 @@ def design_daf(speeds, p: float, coef: Coefficients, *, lam: float | None = None
                 rec["critical_speed_kmh"] = round(critical.kmh, 1)
             records.append(rec)
     return DesignAnswer(records, speed_warnings(speeds, c, critical))
+
+
+# --- the design answer at a record's λ --------------------------------------------------------------------
+
+#: The largest λ the predictor is evaluated at: an estimate or an interval's end at 1 (the round-off of a
+#: huge scale) is taken just below it, and flagged as beyond the grid the predictor is fitted on.
+LAM_BELOW_ONE = float(np.nextafter(1.0, 0.0))
+
+
+@dataclass
+class RecordDesign:
+    """φ(v, λ, p) of Eq. 25 at a record's λ and at both ends of its interval, at one speed ``v_kmh`` [km/h]:
+    ``phi``, ``phi_low``, ``phi_high`` [-]; ``record`` the :func:`design_daf` record at λ (``mu``, ``beta``,
+    ...); ``beyond_fitted_lam`` when λ or its interval reaches beyond the paper's grid (on which the predictor
+    is fitted), ``speed_outside_fit`` when the speed lies outside the coefficients' fitted range; the
+    ``warnings`` of both."""
+
+    v_kmh: float
+    p: float
+    lam: float
+    lam_low: float
+    lam_high: float
+    phi: float
+    phi_low: float
+    phi_high: float
+    record: dict
+    beyond_fitted_lam: bool
+    speed_outside_fit: bool
+    warnings: list[str] = field(default_factory=list)
+
+
+def design_at_lambda(v_kmh: float, p: float, coef: Coefficients, lam: float, lam_low: float, lam_high: float, *,
+                     critical: TrackCriticalSpeed | None = None) -> RecordDesign:
+    """The design answer at a record's λ (``lam`` with its interval ``lam_low``-``lam_high``, [-]) at
+    ``v_kmh`` [km/h] and non-exceedance probability ``p``: the one rule that ``vtdaf predict --profile``, the
+    site summary and the examples share.  λ at or above 1 is evaluated at :data:`LAM_BELOW_ONE`."""
+    from vtdaf.inspection.line_profile import LAM_FITTED_MAX
+
+    def at(value):
+        return design_daf([v_kmh], p, coef, lam=min(float(value), LAM_BELOW_ONE), critical=critical)
+
+    mid = at(lam)
+    beyond = bool(max(lam, lam_high) > LAM_FITTED_MAX)
+    notes = []
+    if beyond:
+        notes.append(f"at {v_kmh:g} km/h the record's lambda {lam:.6g} (interval {lam_low:.6g}-{lam_high:.6g}) "
+                     f"reaches beyond the lambda range the predictor was fitted on (up to {LAM_FITTED_MAX:g}): "
+                     f"extrapolated")
+    notes += [w for w in mid.warnings if w not in notes]
+    c = coef.values
+    return RecordDesign(float(v_kmh), float(p), float(lam), float(lam_low), float(lam_high), mid.records[0]["phi"],
+                        at(lam_low).records[0]["phi"], at(lam_high).records[0]["phi"], dict(mid.records[0]), beyond,
+                        bool(v_kmh < c.v_min or v_kmh > c.v_max), notes)

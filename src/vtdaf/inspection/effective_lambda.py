@@ -58,7 +58,7 @@ import numpy as np
 from vtdaf.inspection import lambda_fit as lf
 
 __all__ = ["LEVELS", "EffectiveLambda", "unmeasured_level", "effective_lambda", "widened_whole_band",
-           "octave_heterogeneity", "record_effective_lambdas"]
+           "octave_heterogeneity", "record_effective_lambdas", "window_effective_lambdas"]
 
 #: How the waves a record lacks are filled: its shortest octave's scale, the whole band's, or a λ given.
 LEVELS = ("octave", "whole")
@@ -248,17 +248,21 @@ def record_effective_lambdas(spec, cfg, speeds_kmh, *, level="octave", confidenc
     speed [km/h], under the config's model (built unless ``model`` is given; the receptances of
     :func:`vtdaf.model.daf_wavelengths.stress_receptances` take 9-23 s on the paper's track) and its
     spectrum's whole band."""
-    from vtdaf.inspection.records import band_limit_gain
     from vtdaf.model.daf_wavelengths import config_weights
 
     _, _, weights = config_weights(cfg, speeds_kmh, model)  # over the runs' band, the config's mean spectrum
+    pg = lf.tapered_periodogram(spec.z_m, spec.record.dx_m)
+    return [effective_lambda(pg, spec.mean_psd, spec.power_gain, w, spec.band_m, level=level, confidence=confidence)
+            for w in weights]
+
+
+def window_effective_lambdas(spec, i0: int, n_win: int, weights, *, level="octave",
+                             confidence: float = lf.CONFIDENCE) -> list[EffectiveLambda]:
+    """λ_eff of the window of ``n_win`` samples from sample ``i0`` of a prepared record ``spec`` (the window a
+    stretch's λ is fitted on, :func:`vtdaf.inspection.line_profile.centred_window`; its band's long end cut to
+    half the window as there) under each of ``weights`` (:func:`vtdaf.model.daf_wavelengths.config_weights`)."""
     dx = spec.record.dx_m
-    pg = lf.tapered_periodogram(spec.z_m, dx)
-    if spec.filtered:
-        def gain(f):
-            return band_limit_gain(f, dx, *spec.band_m) ** 2
-    else:
-        def gain(f):
-            return np.ones_like(f)
-    return [effective_lambda(pg, spec.mean_psd, gain, w, spec.band_m, level=level, confidence=confidence)
+    pg = lf.tapered_periodogram(spec.z_m[i0:i0 + n_win], dx, lf.TAPER)
+    band = lf.window_band_m(spec.band_m, n_win * dx)
+    return [effective_lambda(pg, spec.mean_psd, spec.power_gain, w, band, level=level, confidence=confidence)
             for w in weights]

@@ -70,8 +70,10 @@ def record_band_m(cfg, dx_m: float, band_m: tuple[float, float] | None = None) -
 @dataclass
 class RecordSpectrum:
     """A record made ready for the fit: ``z_m`` [m] (band-limited unless ``filtered`` is False) on the
-    record's grid, the fit band ``band_m`` [m], and ``model_psd(f)``: the scale-1 spectrum the ordinates are
-    compared with [m² per (1/m)] (the mean spectrum times the filter's power gain)."""
+    record's grid, the fit band ``band_m`` [m], ``power_gain(f)``: the power gain [-] of what filtered the
+    record (vtdaf's band-limiting filter, squared, times the recording car's own, ``recording_filter``),
+    ``model_psd(f)``: the scale-1 spectrum the ordinates are compared with [m² per (1/m)] (the mean spectrum
+    times that gain)."""
 
     record: Record
     z_m: np.ndarray
@@ -79,37 +81,57 @@ class RecordSpectrum:
     filtered: bool
     mean_psd: object
     model_psd: object
+    power_gain: object = None
+    recording_filter: str = "none"
 
 
 def record_spectrum(record: Record, cfg, band_m: tuple[float, float] | None = None, *,
-                    filtered: bool = True) -> RecordSpectrum:
+                    filtered: bool = True, recording_filter: str = "none") -> RecordSpectrum:
     """The record band-limited to :func:`record_band_m` (or as read with ``filtered=False``), with the
-    spectrum its ordinates follow at scale 1."""
+    spectrum its ordinates follow at scale 1.  ``recording_filter`` (:data:`vtdaf.inspection.records.RECORDING_FILTERS`)
+    says what the recording car's own filter did inside the band; its power gain enters the spectrum the
+    ordinates are compared with and the complement of :mod:`vtdaf.inspection.short_waves`."""
+    from vtdaf.inspection.records import recording_gain
+
     band = record_band_m(cfg, record.dx_m, band_m)
     mean = _mean_psd_of(cfg)
-    if not filtered:
-        return RecordSpectrum(record, record.z_m, band, False, mean, mean)
     dx = record.dx_m
+    car = recording_filter.strip().lower()
+    if car == "none":
+        def car_power(f):
+            return 1.0
+    else:
+        def car_power(f):
+            return recording_gain(f, dx, band, car) ** 2
+    if not filtered:
+        if car == "none":
+            return RecordSpectrum(record, record.z_m, band, False, mean, mean, lambda f: np.ones_like(f), car)
+        return RecordSpectrum(record, record.z_m, band, False, mean, lambda f: mean(f) * car_power(f), car_power,
+                              car)
     z = band_limit(record.z_m, dx, *band)
-    return RecordSpectrum(record, z, band, True, mean,
-                          lambda f: mean(f) * band_limit_gain(f, dx, *band) ** 2)
+
+    def power_gain(f):
+        return band_limit_gain(f, dx, *band) ** 2 * car_power(f)
+
+    return RecordSpectrum(record, z, band, True, mean, lambda f: mean(f) * power_gain(f), power_gain, car)
 
 
 def load_record(path, cfg, band_m: tuple[float, float] | None = None, *, filtered: bool = True,
-                fitted: bool = True, **read_options) -> RecordSpectrum:
+                fitted: bool = True, recording_filter: str = "none", **read_options) -> RecordSpectrum:
     """The record at ``path`` read and checked (:func:`vtdaf.inspection.records.read_record` with
     ``read_options``: columns, unit, rails, spacing tolerance, gaps) and made ready for the fit
-    (:func:`record_spectrum` with ``band_m`` and ``filtered``).  ``fitted``: λ is fitted over the band, so the
+    (:func:`record_spectrum` with ``band_m``, ``filtered`` and ``recording_filter``).  ``fitted``: λ is fitted over the band, so the
     record must be twice as long as the band's long end (the config's spectrum's, or ``band_m``'s when
     shorter); otherwise it is only run over, and no length is asked."""
-    from vtdaf.inspection.records import read_record
+    from vtdaf.inspection.records import parse_recording_filter, read_record
 
     _check_band_m(band_m)
+    parse_recording_filter(recording_filter)
     longest = float(cfg.irregularity.wavelength_max_m)
     if band_m is not None:
         longest = min(longest, float(band_m[1]))
     rec = read_record(path, longest_wavelength_m=longest if fitted else None, **read_options)
-    return record_spectrum(rec, cfg, band_m, filtered=filtered)
+    return record_spectrum(rec, cfg, band_m, filtered=filtered, recording_filter=recording_filter)
 
 
 def _check_band_m(band_m) -> None:
@@ -285,8 +307,10 @@ def stretch_for_model(z_m: np.ndarray, x_m: np.ndarray, dx_record_m: float, from
                       dx_m: float) -> np.ndarray:
     """The profile [m] under the model's track: ``length_m`` [m] of the record from its position ``from_m``
     [m], on the model's grid of ``dx_m`` [m] (``ceil(length_m / dx_m) + 1`` samples, like a generated
-    profile).  The record's own samples where the grids coincide (same step, ``from_m`` on a sample), linear
-    interpolation otherwise; ValueError when the stretch leaves the record."""
+    profile).  The record's own samples where the grids coincide (same step, ``from_m`` on a sample),
+    band-limited interpolation otherwise (:func:`vtdaf.inspection.records.band_limited_resample`: a
+    linear one would put the images of every wave near multiples of the record's sampling wavenumber);
+    ValueError when the stretch leaves the record."""
     n = math.ceil(length_m / dx_m) + 1
     end = from_m + (n - 1) * dx_m
     if from_m < x_m[0] - 1e-9 or end > x_m[-1] + 1e-9:
@@ -296,7 +320,9 @@ def stretch_for_model(z_m: np.ndarray, x_m: np.ndarray, dx_record_m: float, from
     if math.isclose(dx_record_m, dx_m, rel_tol=1e-12) and abs(i0 - round(i0)) < 1e-9:
         i0 = int(round(i0))
         return np.array(z_m[i0:i0 + n], dtype=float)
-    return np.interp(from_m + dx_m * np.arange(n), x_m, z_m)
+    from vtdaf.inspection.records import band_limited_resample
+
+    return band_limited_resample(z_m, float(x_m[0]), dx_record_m, from_m + dx_m * np.arange(n))
 
 
 # --- the report as tables -------------------------------------------------------------------------------

@@ -225,3 +225,99 @@ def band_limit(z_m: np.ndarray, dx_m: float, low_m: float, high_m: float, order:
 
     z = detrend(np.asarray(z_m, dtype=float), type="linear")
     return sosfiltfilt(_band_sos(dx_m, low_m, high_m, order), z)
+
+
+# --- what the recording car's own filter did ---------------------------------------------------------------
+
+#: How a recording car filtered the record within its declared band: ``none`` (flat: the record holds the
+#: band as it is) or ``butterworth:N`` (a zero-phase Butterworth band-pass of order N, run forward and
+#: backward: amplitude 1/2 at the band's edges).
+RECORDING_FILTERS = ("none", "butterworth:N")
+
+
+def parse_recording_filter(text: str) -> int:
+    """The order of a ``butterworth:N`` recording filter, 0 for ``none``; ValueError naming what is allowed."""
+    t = str(text).strip().lower()
+    if t == "none":
+        return 0
+    if t.startswith("butterworth:"):
+        try:
+            order = int(t.split(":", 1)[1])
+        except ValueError:
+            order = 0
+        if 1 <= order <= 12:
+            return order
+    raise ValueError(f"recording filter {text!r}: allowed are none (flat in the record's band) or butterworth:N "
+                     f"(a zero-phase Butterworth band-pass of order N = 1-12 at the band's edges)")
+
+
+def recording_gain(n_per_m, dx_m: float, band_m: tuple[float, float], recording_filter: str) -> np.ndarray:
+    """Amplitude gain [-] of the recording car's own filter (:data:`RECORDING_FILTERS`) at ``n_per_m`` [1/m]
+    below the record's Nyquist wavenumber: 1 for ``none``, :func:`band_limit_gain` of order N at the band's
+    edges for ``butterworth:N``."""
+    order = parse_recording_filter(recording_filter)
+    n = np.atleast_1d(np.asarray(n_per_m, dtype=float))
+    if order == 0:
+        return np.ones_like(n)
+    return band_limit_gain(n, dx_m, band_m[0], band_m[1], order)
+
+
+# --- a record brought to a finer grid: band-limited interpolation -------------------------------------------
+#
+# A record sampled every 0.25 m is brought to the model's 0.025 m by a Kaiser-windowed sinc (J. F. Kaiser 1974,
+# "Nonrecursive digital filter design using the I0-sinh window function", Proc. IEEE ISCAS; the windowed-sinc
+# interpolator of J. O. Smith, Digital Audio Resampling, CCRMA 2002), not linearly: linear interpolation is a
+# triangle filter that damps the record's short waves (a 1 m wave at 0.25 m keeps 81 % of its amplitude) and
+# leaves images of every wave at k/dx ± n (4 ± n per metre at 0.25 m), waves the record never had, which the
+# car feels as a periodic excitation at v/dx (found at 5 km/h).
+
+#: Half-width of the interpolation kernel [record samples]: 32 samples a side.
+RESAMPLE_HALF_WIDTH = 32
+#: Kaiser window's β of the interpolation kernel [-]: side lobes about -80 dB (Kaiser 1974's design rule
+#: A ≈ 80 dB ↔ β = 0.1102 (A - 8.7) ≈ 7.9).
+RESAMPLE_BETA = 8.0
+
+
+def _kernel(t: np.ndarray, half_width: int, beta: float) -> np.ndarray:
+    """Kaiser-windowed sinc at offsets ``t`` [samples], zero beyond ``half_width``."""
+    w = np.zeros_like(t)
+    inside = np.abs(t) < half_width
+    r = t[inside] / half_width
+    w[inside] = np.sinc(t[inside]) * np.i0(beta * np.sqrt(1.0 - r * r)) / np.i0(beta)
+    return w
+
+
+def band_limited_resample(z_m: np.ndarray, x0_m: float, dx_m: float, x_query_m: np.ndarray, *,
+                          half_width: int = RESAMPLE_HALF_WIDTH, beta: float = RESAMPLE_BETA) -> np.ndarray:
+    """The profile ``z_m`` [m], sampled every ``dx_m`` [m] from ``x0_m`` [m], at the positions ``x_query_m``
+    [m] by band-limited (Kaiser-windowed sinc) interpolation (the comment above): a query on a sample gives
+    that sample exactly; beyond either end the record is continued by odd reflection (as
+    ``scipy.signal.sosfiltfilt`` continues it), so the ends keep their level and slope.  ValueError for a
+    query outside the record or a record shorter than the kernel."""
+    z = np.asarray(z_m, dtype=float)
+    xq = np.asarray(x_query_m, dtype=float)
+    n = z.size
+    if n < half_width + 1:
+        raise ValueError(f"band-limited interpolation needs at least {half_width + 1} samples, got {n}")
+    t = (xq - x0_m) / dx_m
+    if t.size and (t.min() < -1e-9 or t.max() > n - 1 + 1e-9):
+        raise ValueError(f"positions {xq.min():g}-{xq.max():g} m leave the record "
+                         f"({x0_m:g}-{x0_m + (n - 1) * dx_m:g} m)")
+    h = int(half_width)
+    # odd reflection: z[-k] = 2 z[0] - z[k], z[n-1+k] = 2 z[n-1] - z[n-1-k]
+    ext = np.concatenate([2.0 * z[0] - z[h:0:-1], z, 2.0 * z[-1] - z[-2:-h - 2:-1]])
+    out = np.empty(t.size)
+    on_sample = np.abs(t - np.round(t)) < 1e-9
+    idx = np.round(t[on_sample]).astype(np.int64)
+    out[on_sample] = z[idx]
+    rest = np.flatnonzero(~on_sample)
+    taps = np.arange(-h + 1, h + 1)
+    for chunk in np.array_split(rest, max(1, rest.size // 20000 + 1)):
+        if not chunk.size:
+            continue
+        tc = t[chunk]
+        i0 = np.floor(tc).astype(np.int64)
+        j = i0[:, None] + taps[None, :]                       # record sample indices
+        w = _kernel(tc[:, None] - j, h, beta)
+        out[chunk] = np.sum(w * ext[j + h], axis=1) / np.sum(w, axis=1)
+    return out

@@ -38,9 +38,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["RecordSettings", "STRETCH_UNITS", "PROFILE_UNITS", "COMPARISON_UNITS",
-           "read_site_record", "stretch_starts", "stretches", "stretch_profiles", "run_stretch",
-           "daf_sample", "fit_table", "comparison"]
+__all__ = ["RecordSettings", "STRETCH_UNITS", "PROFILE_UNITS", "REALISATION_UNITS", "EFFECTIVE_UNITS",
+           "COMPARISON_UNITS", "SPREAD_UNITS", "read_site_record", "stretch_starts", "stretches", "profile_name", "profile_ids",
+           "stretch_profiles", "effective_table", "run_stretch", "daf_sample", "fit_table", "comparison", "spread"]
 
 #: Units of the stretches table (:func:`stretches`).
 STRETCH_UNITS = {"stretch": "-", "from_m": "m", "to_m": "m", "centre_m": "m", "window_from_m": "m",
@@ -48,20 +48,35 @@ STRETCH_UNITS = {"stretch": "-", "from_m": "m", "to_m": "m", "centre_m": "m", "w
                  "scale_low": "-", "scale_high": "-", "n_ordinates": "-", "band_min_m": "m", "band_max_m": "m",
                  "confidence": "-", "beyond_fitted_lam": "-"}
 #: Units of the stretches' profiles table (:func:`stretch_profiles`).
-PROFILE_UNITS = {"stretch": "-", "x_m": "m", "record_x_m": "m", "eta_m": "m"}
+PROFILE_UNITS = {"stretch": "-", "realisation": "-", "x_m": "m", "record_x_m": "m", "record_eta_m": "m",
+                 "added_m": "m", "eta_m": "m"}
+#: Units of the runs' table (:func:`stretch_profiles`): one row per profile run.
+REALISATION_UNITS = {"stretch": "-", "realisation": "-", "profile": "-", "level": "-", "level_lam": "-",
+                     "seed": "-", "source": "-", "added_rms_m": "m"}
+#: Units of the λ-for-the-DAF table (:func:`effective_table`).
+EFFECTIVE_UNITS = {"stretch": "-", "v_kmh": "km/h", "lam_eff": "-", "lam_eff_low": "-", "lam_eff_high": "-",
+                   "weight_measured": "-", "weight_unmeasured_short": "-", "weight_unmeasured_long": "-",
+                   "level": "-", "level_lam": "-", "method": "-", "confidence": "-"}
 #: Units of the comparison table (:func:`comparison`).
-COMPARISON_UNITS = {"stretch": "-", "from_m": "m", "centre_m": "m", "lam": "-", "lam_low": "-", "lam_high": "-",
-                    "v_kmh": "km/h", "n": "-", "mu": "-", "beta": "-", "r2_gumbel": "-", "p": "-",
+COMPARISON_UNITS = {"stretch": "-", "realisation": "-", "from_m": "m", "centre_m": "m", "lam": "-", "lam_low": "-",
+                    "lam_high": "-", "v_kmh": "km/h", "n": "-", "mu": "-", "beta": "-", "r2_gumbel": "-", "p": "-",
                     "daf_design": "-", "phi": "-", "phi_low": "-", "phi_high": "-", "rel_diff": "-",
-                    "beyond_fitted_lam": "-", "speed_outside_fit": "-"}
+                    "lam_eff": "-", "lam_eff_low": "-", "lam_eff_high": "-", "phi_eff": "-", "phi_eff_low": "-",
+                    "phi_eff_high": "-", "rel_diff_eff": "-", "beyond_fitted_lam": "-", "speed_outside_fit": "-"}
+#: Units of the spread table (:func:`spread`): per (stretch, speed) over the realisations.
+SPREAD_UNITS = {"stretch": "-", "v_kmh": "km/h", "realisations": "-", "lam": "-", "lam_eff": "-", "p": "-",
+                "mu_mean": "-", "mu_sd": "-", "mu_min": "-", "mu_max": "-", "beta_mean": "-", "beta_sd": "-",
+                "daf_design_mean": "-", "daf_design_sd": "-", "daf_design_min": "-", "daf_design_max": "-",
+                "phi": "-", "phi_eff": "-", "rel_diff_mean": "-", "rel_diff_eff_mean": "-"}
 
 
 @dataclass(frozen=True)
 class RecordSettings:
     """How to read one record of config ``site.records``: its columns, the profile's unit (``mm`` or ``m``),
     an optional second rail's column (averaged with the first), the band the recording car measured
-    (``band_m`` = (short, long) [m], None: none of its own) and whether it is detrended and band-limited
-    before the fit and the runs (``filtered``)."""
+    (``band_m`` = (short, long) [m], None: none of its own), whether it is detrended and band-limited
+    before the fit and the runs (``filtered``) and what the car's own filter did inside the band
+    (``recording_filter``, :data:`vtdaf.inspection.records.RECORDING_FILTERS`)."""
 
     x_column: str = "position_m"
     z_column: str = "profile_mm"
@@ -69,6 +84,7 @@ class RecordSettings:
     second_z_column: str | None = None
     band_m: tuple[float, float] | None = None
     filtered: bool = True
+    recording_filter: str = "none"
 
     @classmethod
     def from_config(cls, entry: dict) -> "RecordSettings":
@@ -76,7 +92,8 @@ class RecordSettings:
         band = entry.get("band_m")
         return cls(x_column=entry["x_column"], z_column=entry["z_column"], unit=entry["unit"],
                    second_z_column=entry.get("second_z_column"),
-                   band_m=None if band is None else (float(band[0]), float(band[1])), filtered=bool(entry["filter"]))
+                   band_m=None if band is None else (float(band[0]), float(band[1])), filtered=bool(entry["filter"]),
+                   recording_filter=str(entry.get("recording_filter", "none")))
 
 
 def read_site_record(path, settings: RecordSettings, cfg):
@@ -85,14 +102,27 @@ def read_site_record(path, settings: RecordSettings, cfg):
     Returns the :class:`~vtdaf.inspection.line_profile.RecordSpectrum` (its ``record`` is the record as read)."""
     from vtdaf.inspection.line_profile import load_record
 
-    return load_record(path, cfg, settings.band_m, filtered=settings.filtered, x_column=settings.x_column,
+    return load_record(path, cfg, settings.band_m, filtered=settings.filtered,
+                       recording_filter=settings.recording_filter, x_column=settings.x_column,
                        z_column=settings.z_column, unit=settings.unit, second_z_column=settings.second_z_column,
                        rails="average")
 
 
+def read_short_record(path, entry: dict):
+    """The measured short-wave record of config ``site.records.NAME.short_record`` (``entry``: its columns and
+    unit) at ``path``, read and checked (:func:`vtdaf.inspection.records.read_record`), with its band
+    ``band_m`` [m] as the :class:`vtdaf.inspection.short_waves.ShortWaves` of the site needs it."""
+    from vtdaf.inspection.records import read_record
+
+    return read_record(path, x_column=entry.get("x_column", "position_m"), z_column=entry.get("z_column", "profile_mm"),
+                       unit=entry.get("unit", "mm"))
+
+
 def _samples(length_m: float, dx_m: float) -> int:
     """Samples of a profile of ``length_m`` on a grid of ``dx_m``, as a generated profile has them."""
-    return math.ceil(length_m / dx_m) + 1
+    from vtdaf.model.profile_run import track_samples
+
+    return track_samples(length_m, dx_m)
 
 
 def stretch_starts(x0_m: float, x1_m: float, spacing_m: float, length_m: float, dx_m: float) -> np.ndarray:
@@ -149,52 +179,108 @@ def stretches(spec, *, spacing_m: float, window_m: float, length_m: float, dx_m:
     return out
 
 
-def stretch_profiles(spec, from_m, *, length_m: float, dx_m: float) -> dict[str, np.ndarray]:
+def profile_name(stretch: int, realisation: int, completed: bool) -> str:
+    """The name of one profile run in the site's file names: ``stretch007``, or ``stretch007_r02`` for
+    realisation 2 of a completed record."""
+    return f"stretch{int(stretch):03d}" + (f"_r{int(realisation):02d}" if completed else "")
+
+
+def profile_ids(name: str) -> tuple[int, int]:
+    """(stretch, realisation) of a profile run's name (:func:`profile_name`); ValueError for another name."""
+    import re
+
+    m = re.fullmatch(r"stretch(\d{3,})(?:_r(\d{2,}))?", name)
+    if m is None:
+        raise ValueError(f"{name!r} is not a profile run's name (stretchNNN or stretchNNN_rNN)")
+    return int(m.group(1)), int(m.group(2) or 0)
+
+
+def stretch_profiles(spec, from_m, *, length_m: float, dx_m: float, cfg=None, short_waves=None,
+                     window_m: float | None = None, short_record=None):
     """The profile under the model's track of every stretch starting at ``from_m`` [m] (one run's
-    irregularity, :func:`vtdaf.inspection.line_profile.stretch_for_model` of the prepared record): columns of
-    :data:`PROFILE_UNITS`, ``x_m`` [m] from 0 every ``dx_m`` along the track, ``record_x_m`` [m] the same
-    place on the record, ``eta_m`` [m] the profile."""
+    irregularity): :func:`vtdaf.inspection.line_profile.stretch_for_model` of the prepared record
+    (``record_eta_m``), plus, with ``short_waves`` (:class:`vtdaf.inspection.short_waves.ShortWaves`), the
+    short waves the record lacks (``added_m``, :func:`vtdaf.inspection.short_waves.added_part`, at the level
+    of the window of ``window_m`` [m] about the stretch), once per realisation; ``eta_m`` = record + added.
+    ``x_m`` [m] from 0 every ``dx_m`` along the track, ``record_x_m`` [m] the same place on the record.
+    Returns (profiles: columns of :data:`PROFILE_UNITS`, runs: one row per profile run, columns of
+    :data:`REALISATION_UNITS`)."""
     from vtdaf.inspection.line_profile import stretch_for_model
 
     rec = spec.record
     n = _samples(length_m, dx_m)
     x = dx_m * np.arange(n)
     parts = {k: [] for k in PROFILE_UNITS}
+    runs = {k: [] for k in REALISATION_UNITS}
+    k_real = 1 if short_waves is None else short_waves.realisations
     for k, start in enumerate(np.asarray(from_m, dtype=float)):
         eta = stretch_for_model(spec.z_m, rec.x_m, rec.dx_m, float(start), length_m, dx_m)
-        parts["stretch"].append(np.full(n, k, dtype=np.int64))
-        parts["x_m"].append(x)
-        parts["record_x_m"].append(start + x)
-        parts["eta_m"].append(eta)
-    return {k: np.concatenate(v) for k, v in parts.items()}
+        for r in range(k_real):
+            if short_waves is None:
+                added, info = np.zeros(n), ("none", float("nan"), -1, "none")
+            else:
+                from vtdaf.inspection.short_waves import added_part
+
+                part = added_part(spec, cfg, short_waves, from_m=float(start), length_m=length_m, stretch=k,
+                                  realisation=r, window_m=window_m, short_record=short_record)
+                added, info = part.added_m, (part.level, part.level_lam, part.seed, part.source)
+            parts["stretch"].append(np.full(n, k, dtype=np.int64))
+            parts["realisation"].append(np.full(n, r, dtype=np.int64))
+            parts["x_m"].append(x)
+            parts["record_x_m"].append(start + x)
+            parts["record_eta_m"].append(eta)
+            parts["added_m"].append(added)
+            parts["eta_m"].append(eta + added)
+            for key, value in zip(("stretch", "realisation", "profile", "level", "level_lam", "seed", "source",
+                                   "added_rms_m"),
+                                  (k, r, profile_name(k, r, short_waves is not None), *info,
+                                   float(np.sqrt(np.mean(added ** 2))))):
+                runs[key].append(value)
+    profiles = {k: np.concatenate(v) for k, v in parts.items()}
+    table = {k: np.asarray(v) for k, v in runs.items()}
+    for key in ("stretch", "realisation", "seed"):
+        table[key] = table[key].astype(np.int64)
+    for key in ("level_lam", "added_rms_m"):
+        table[key] = table[key].astype(float)
+    return profiles, table
+
+
+def effective_table(spec, stretch_table, cfg, speeds_kmh, *, window_m: float, level="octave", model=None,
+                    confidence: float | None = None) -> dict[str, np.ndarray]:
+    """λ for the DAF (:mod:`vtdaf.inspection.effective_lambda`) of every stretch of ``stretch_table``
+    (:func:`stretches`) at each speed [km/h], on the window of ``window_m`` [m] its λ is fitted on, the waves
+    the record lacks at ``level``: columns of :data:`EFFECTIVE_UNITS`."""
+    from vtdaf.inspection import lambda_fit as lf
+    from vtdaf.inspection.effective_lambda import window_effective_lambdas
+    from vtdaf.inspection.line_profile import centred_window
+    from vtdaf.model.daf_wavelengths import config_weights
+
+    confidence = lf.CONFIDENCE if confidence is None else confidence
+    _, _, weights = config_weights(cfg, list(speeds_kmh), model)
+    cols = {k: [] for k in EFFECTIVE_UNITS}
+    for k, centre in zip(stretch_table["stretch"], stretch_table["centre_m"]):
+        i0, n_win = centred_window(spec, float(centre), window_m)
+        for e in window_effective_lambdas(spec, i0, n_win, weights, level=level, confidence=confidence):
+            row = {"stretch": int(k), "v_kmh": e.v_kmh, "lam_eff": e.lam, "lam_eff_low": e.lam_low,
+                   "lam_eff_high": e.lam_high, "weight_measured": e.weight_measured,
+                   "weight_unmeasured_short": e.weight_unmeasured_short,
+                   "weight_unmeasured_long": e.weight_unmeasured_long, "level": e.level, "level_lam": e.level_lam,
+                   "method": e.method, "confidence": e.confidence}
+            for key, value in row.items():
+                cols[key].append(value)
+    out = {k: np.asarray(v) for k, v in cols.items()}
+    out["stretch"] = out["stretch"].astype(np.int64)
+    return out
 
 
 def run_stretch(v_kmh: float, eta_m: np.ndarray, cfg, *, prepared=None, model=None, label: str = ""):
     """One run of the car at ``v_kmh`` [km/h] over a stretch's profile ``eta_m`` [m] on the track's grid
-    (``irregularity.dx_m``, from 0): on ``prepared`` (:class:`vtdaf.model.prepared.Prepared`, e.g. the
-    workflow's model stage) where the config runs this speed by the explicit method, else on ``model``
-    (built here when None) by :func:`vtdaf.model.simulate.run_dynamic`; the same run
-    :func:`vtdaf.stats.scenario_fit.run_on_profile` makes, bit for bit.  Returns (run, DAF fasteners)."""
-    from vtdaf.model import kernels as dyn
-    from vtdaf.model import prepared as prep_mod
+    (``irregularity.dx_m``, from 0): :func:`vtdaf.model.profile_run.run_profile` on ``prepared`` (e.g. the
+    workflow's model stage) or ``model``, the same run :func:`vtdaf.stats.scenario_fit.run_on_profile`
+    makes, bit for bit.  Returns (run, DAF fasteners)."""
+    from vtdaf.model.profile_run import run_profile
 
-    dx = cfg.irregularity.dx_m
-    n = _samples(cfg.track_length_m, dx)
-    eta = np.ascontiguousarray(eta_m, dtype=float)
-    if eta.size != n:
-        raise prep_mod.SimulationError(f"{label or 'stretch'}: the profile has {eta.size} samples; the model's "
-                                       f"track needs {n} (every {dx:g} m over {cfg.track_length_m:g} m)")
-    if prepared is not None:
-        length = float(prepared.track_args.tp[dyn.TP_LENGTH])
-        if not math.isclose(length, cfg.track_length_m, rel_tol=1e-12):
-            raise prep_mod.SimulationError(f"{label}: the prepared model's track is {length:g} m, the config's "
-                                           f"{cfg.track_length_m:g} m")
-        if prep_mod.run_method(cfg, v_kmh) == "explicit":
-            return prep_mod.run(prepared, v_kmh, eta, dx, label=f"scenario {label}"), prepared.daf_fasteners
-    from vtdaf.model.simulate import build_model, run_dynamic
-
-    model = model if model is not None else build_model(cfg)
-    return run_dynamic(model, v_kmh, eta, dx, label=f"scenario {label}"), model.daf_fasteners()
+    return run_profile(cfg, v_kmh, eta_m, prepared=prepared, model=model, label=f"scenario {label}", exact=True)
 
 
 def daf_sample(peaks: dict, reference: dict, v_kmh: float, lam: float, sigma0: str = "per_fastener"):
@@ -213,56 +299,88 @@ def daf_sample(peaks: dict, reference: dict, v_kmh: float, lam: float, sigma0: s
                      RECORD_SEED, sigma0=sigma0)
 
 
-def fit_table(dafs, stretch_ids):
+def fit_table(dafs, stretch_ids, realisations=None):
     """The fits of :func:`vtdaf.stats.study.fit_scenario` (Gumbel least squares and ML, normal, K-S) of every
-    (stretch, speed) DAF sample in ``dafs`` (DataFrames), a ``stretch`` column first.  Returns (table, units)."""
+    (stretch, realisation, speed) DAF sample in ``dafs`` (DataFrames), ``stretch`` and ``realisation`` columns
+    first (realisation 0 where ``realisations`` is None).  Returns (table, units)."""
     import pandas as pd
 
     from vtdaf.stats import study
 
+    realisations = [0] * len(dafs) if realisations is None else list(realisations)
     rows, units = [], None
-    for daf, k in zip(dafs, stretch_ids, strict=True):
+    for daf, k, r in zip(dafs, stretch_ids, realisations, strict=True):
         row, units = study.fit_scenario(daf)
-        rows.append(pd.concat([pd.DataFrame({"stretch": [int(k)]}), row], axis=1))
-    return pd.concat(rows, ignore_index=True), {"stretch": "-", **units}
+        rows.append(pd.concat([pd.DataFrame({"stretch": [int(k)], "realisation": [int(r)]}), row], axis=1))
+    return pd.concat(rows, ignore_index=True), {"stretch": "-", "realisation": "-", **units}
 
 
-def comparison(stretch_table, fits, p: float, coef, critical=None):
-    """The design DAF along the line (module docstring): one row per (stretch, speed) of ``fits``
+def comparison(stretch_table, fits, p: float, coef, critical=None, effective=None):
+    """The design DAF along the line (module docstring): one row per (stretch, realisation, speed) of ``fits``
     (:func:`fit_table`) with the stretch's place and λ from ``stretch_table`` (:func:`stretches`), the
     sample's Gumbel μ, β (least squares), its design DAF ``daf_design`` = Eq. 12's p-quantile, the predictor's
-    ``phi`` = φ(v, λ, p) of Eq. 25 with ``coef`` (:func:`vtdaf.inspection.design.load_coefficients`) and
-    ``phi_low``, ``phi_high`` at the ends of λ's interval, ``rel_diff`` = daf_design / phi - 1, and two flags:
-    λ's interval reaching beyond the grid the predictor is fitted on
+    ``phi`` = φ(v, λ, p) of Eq. 25 with ``coef`` (:func:`vtdaf.inspection.design.load_coefficients`) at the
+    stretch's whole-band λ and ``phi_low``, ``phi_high`` at the ends of its interval
+    (:func:`vtdaf.inspection.design.design_at_lambda`), ``rel_diff`` = daf_design / phi - 1; the same at λ for
+    the DAF at the speed (``lam_eff``, ``phi_eff``, ... from ``effective``, :func:`effective_table`; NaN
+    without it); and two flags: λ's interval reaching beyond the grid the predictor is fitted on
     (:data:`vtdaf.inspection.line_profile.LAM_FITTED_MAX`) and a speed outside the coefficients' fitted
     range.  Returns (table, units :data:`COMPARISON_UNITS`)."""
     import pandas as pd
 
-    from vtdaf.inspection.design import check_p, design_daf
+    from vtdaf.inspection.design import check_p, design_at_lambda
     from vtdaf.stats.extremes import gumbel_ppf
 
     p = check_p(p)
     st = pd.DataFrame(stretch_table).set_index("stretch")
-    c = coef.values
-
-    def phi(v, lam):
-        if not 0.0 <= lam < 1.0:  # an interval's end at 1 (round-off of a huge scale): no predictor there
-            return float("nan")
-        return design_daf([v], p, coef, lam=float(lam), critical=critical).records[0]["phi"]
-
+    eff = None if effective is None else pd.DataFrame(effective).set_index(["stretch", "v_kmh"])
+    nan = float("nan")
     rows = []
     for f in fits.itertuples(index=False):
         s = st.loc[int(f.stretch)]
         v = float(f.v_kmh)
         mu, beta = float(f.gumbel_lsq_mu), float(f.gumbel_lsq_beta)
         design = float(gumbel_ppf(p, mu, beta))
-        at = phi(v, float(s["lam"]))
-        rows.append({"stretch": int(f.stretch), "from_m": float(s["from_m"]), "centre_m": float(s["centre_m"]),
-                     "lam": float(s["lam"]), "lam_low": float(s["lam_low"]), "lam_high": float(s["lam_high"]),
-                     "v_kmh": v, "n": int(f.n), "mu": mu, "beta": beta, "r2_gumbel": float(f.gumbel_lsq_r2),
-                     "p": p, "daf_design": design, "phi": at, "phi_low": phi(v, float(s["lam_low"])),
-                     "phi_high": phi(v, float(s["lam_high"])), "rel_diff": design / at - 1.0,
-                     "beyond_fitted_lam": bool(s["beyond_fitted_lam"]),
-                     "speed_outside_fit": bool(v < c.v_min or v > c.v_max)})
+        whole = design_at_lambda(v, p, coef, float(s["lam"]), float(s["lam_low"]), float(s["lam_high"]),
+                                 critical=critical)
+        row = {"stretch": int(f.stretch), "realisation": int(getattr(f, "realisation", 0)),
+               "from_m": float(s["from_m"]), "centre_m": float(s["centre_m"]),
+               "lam": whole.lam, "lam_low": whole.lam_low, "lam_high": whole.lam_high,
+               "v_kmh": v, "n": int(f.n), "mu": mu, "beta": beta, "r2_gumbel": float(f.gumbel_lsq_r2),
+               "p": p, "daf_design": design, "phi": whole.phi, "phi_low": whole.phi_low, "phi_high": whole.phi_high,
+               "rel_diff": design / whole.phi - 1.0, "lam_eff": nan, "lam_eff_low": nan, "lam_eff_high": nan,
+               "phi_eff": nan, "phi_eff_low": nan, "phi_eff_high": nan, "rel_diff_eff": nan,
+               "beyond_fitted_lam": bool(s["beyond_fitted_lam"]), "speed_outside_fit": whole.speed_outside_fit}
+        if eff is not None:
+            e = eff.loc[(int(f.stretch), v)]
+            at = design_at_lambda(v, p, coef, float(e["lam_eff"]), float(e["lam_eff_low"]), float(e["lam_eff_high"]),
+                                  critical=critical)
+            row.update(lam_eff=at.lam, lam_eff_low=at.lam_low, lam_eff_high=at.lam_high, phi_eff=at.phi,
+                       phi_eff_low=at.phi_low, phi_eff_high=at.phi_high, rel_diff_eff=design / at.phi - 1.0)
+        rows.append(row)
     out = pd.DataFrame(rows, columns=list(COMPARISON_UNITS))
-    return out.sort_values(["v_kmh", "stretch"], kind="stable").reset_index(drop=True), dict(COMPARISON_UNITS)
+    out = out.sort_values(["v_kmh", "stretch", "realisation"], kind="stable").reset_index(drop=True)
+    return out, dict(COMPARISON_UNITS)
+
+
+def spread(summary):
+    """Per (stretch, speed) of a :func:`comparison` table, the spread of the DAF statistics over the
+    realisations of the short waves a record lacks (one realisation without completion: sd NaN): columns of
+    :data:`SPREAD_UNITS`.  Returns (table, units)."""
+    import pandas as pd
+
+    rows = []
+    for (k, v), g in summary.groupby(["stretch", "v_kmh"], sort=True):
+        ddof = 1 if len(g) > 1 else 0
+        sd = (lambda c: float(g[c].std(ddof=1)) if ddof else float("nan"))  # noqa: E731
+        rows.append({"stretch": int(k), "v_kmh": float(v), "realisations": int(len(g)),
+                     "lam": float(g["lam"].iloc[0]), "lam_eff": float(g["lam_eff"].iloc[0]), "p": float(g["p"].iloc[0]),
+                     "mu_mean": float(g["mu"].mean()), "mu_sd": sd("mu"), "mu_min": float(g["mu"].min()),
+                     "mu_max": float(g["mu"].max()), "beta_mean": float(g["beta"].mean()), "beta_sd": sd("beta"),
+                     "daf_design_mean": float(g["daf_design"].mean()), "daf_design_sd": sd("daf_design"),
+                     "daf_design_min": float(g["daf_design"].min()), "daf_design_max": float(g["daf_design"].max()),
+                     "phi": float(g["phi"].iloc[0]), "phi_eff": float(g["phi_eff"].iloc[0]),
+                     "rel_diff_mean": float(g["daf_design"].mean() / g["phi"].iloc[0] - 1.0),
+                     "rel_diff_eff_mean": float(g["daf_design"].mean() / g["phi_eff"].iloc[0] - 1.0)})
+    out = pd.DataFrame(rows, columns=list(SPREAD_UNITS)).sort_values(["v_kmh", "stretch"], kind="stable")
+    return out.reset_index(drop=True), dict(SPREAD_UNITS)

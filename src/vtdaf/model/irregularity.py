@@ -370,6 +370,7 @@ def generate_profile(
     statistic="mean",
     coefficients="gaussian",
     generation_length_m=0.0,
+    energy_factor=None,
 ):
     """Sample a random vertical profile by the inverse Fourier transform method.
 
@@ -421,6 +422,12 @@ def generate_profile(
         ``length_m`` are returned; 0 (default) or anything shorter than
         ``length_m`` generates ``length_m``.  A longer period puts ordinates
         closer together and changes the draws.
+    energy_factor : callable or None
+        ``energy_factor(f)`` [-], an array of factors in [0, 1] at the in-band
+        ordinates' frequencies ``f`` [1/m], multiplying each ordinate's energy:
+        a profile of the spectrum ``energy_factor(f) S(f, λ)`` (the waves a
+        measured record lacks, :mod:`vtdaf.inspection.short_waves`).  None: 1.
+        The draws do not depend on it.
 
     Returns
     -------
@@ -498,6 +505,11 @@ def generate_profile(
     lo[0], hi[-1] = 1.0 / wavelength_max_m, 1.0 / wavelength_min_m
     energy = np.zeros_like(f)
     energy[k_band] = factor * _interval_integrals(lo, hi, amp_t, alpha_t, bp_t)
+    if energy_factor is not None:
+        weight = np.asarray(energy_factor(f_b), dtype=float)
+        if weight.shape != f_b.shape or not np.all((weight >= 0.0) & (weight <= 1.0)):
+            raise ValueError("energy_factor(f) must give a factor in [0, 1] at every in-band ordinate")
+        energy[k_band] *= weight
     # irfft divides by N and doubles the interior ordinates; with
     # X_k = N sqrt(E_k / 4) (g1 + i g2) the k-th cosine has variance E_k.
     amp = big_n * np.sqrt(energy / 4.0)

@@ -10,7 +10,8 @@ import pandas as pd
 
 from vtdaf.model.naming import scenario_id
 from vtdaf.model.scenario import Reference, check_scenario, daf_table, irregularity, reference
-from vtdaf.model.simulate import DynamicRun, Model, run_dynamic
+from vtdaf.model.profile_run import run_profile
+from vtdaf.model.simulate import DynamicRun, Model
 from vtdaf.stats import extremes
 
 __all__ = ["ScenarioResult", "run_scenario", "run_on_profile", "RECORD_SEED"]
@@ -68,8 +69,7 @@ def run_on_profile(model: Model, v_kmh: float, eta_m: np.ndarray, *, label: str,
 
 
 def _run_profile(model, v_kmh, eta, lam, seed, label, ref):
-    cfg = model.cfg
-    run = run_dynamic(model, v_kmh, eta, cfg.irregularity.dx_m, label=f"scenario {label}")
+    run, _ = run_profile(model.cfg, v_kmh, eta, model=model, label=f"scenario {label}")
     if ref is None:
         ref = reference(model, lam, seed, eta_m=None if seed != RECORD_SEED else eta, label=label)
     daf = daf_table(model, run, ref, v_kmh, lam, seed)
