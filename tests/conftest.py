@@ -135,7 +135,7 @@ def pytest_configure(config):
 # each: the small grid (built by test_workflow's first test) and the Slurm run, which waits on the cluster's
 # status polls most of its time, start together on the two workers.
 FIRST_GROUPS = ("test_workflow", "test_slurm", "test_site", "test_calibration", "test_calibration_workflow",
-                "test_sensitivity")
+                "test_short_waves", "test_sensitivity")
 
 
 @pytest.hookimpl(tryfirst=True)

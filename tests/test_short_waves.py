@@ -329,3 +329,40 @@ def test_lambda_for_the_daf_predicts_a_two_level_records_design_daf(cfg, record_
         record_property("timing", f"two-level record at {v:g} km/h: lambda_eff {np.mean(lam_eff[v]):.3f}, whole "
                                   f"{np.mean(lam_whole):.3f}; phi at lambda_eff {miss_eff:+.4f}, at whole {miss_whole:+.4f}")
         assert abs(miss_eff) < 0.05 and abs(miss_whole) > abs(miss_eff) + 0.01, (v, miss_eff, miss_whole)
+
+
+def test_a_measured_short_wave_record_restores_the_track(cfg):
+    """A trolley record of the same track (here the full-band profile itself, 0.025 m, declared 0.1-10 m) as the
+    added part: record + part is the track's own profile in the waves under 5 m to 1 % of its rms there
+    (0.23 % measured: the filters' round-off and the stretch's edges), while with a random part of the same
+    power it misses by more than 20 % (42 %: the random part is uncorrelated with the waves it stands for).  The
+    part is the record's own amplitude complement, 1 - G: with √(1 - G²) the transition band would be counted
+    up to 1.41 times."""
+    from scipy.signal import sosfiltfilt as filt
+
+    length = build_model(cfg).track.length_m
+    full = gaussian_record(lambda f: mean_psd(f), 1638.4, FINE_DX, (0.1, 200.0), np.random.default_rng(9))
+    x_fine = FINE_DX * np.arange(full.size)
+    x = CAR_DX * np.arange(full.size // 10)
+    rec = Record("r", x, car_record(full, FINE_DX, (1.0, 60.0), 8), CAR_DX)
+    spec = record_spectrum(rec, cfg, CAR_BAND)
+    trolley = Record("trolley", x_fine, full, FINE_DX)
+    bare = stretch_for_model(spec.z_m, x, CAR_DX, 800.0, length, FINE_DX)
+    waves = sw.ShortWaves(record="trolley", record_band_m=(0.1, 10.0))
+    part = sw.added_part(spec, cfg, waves, from_m=800.0, length_m=length, stretch=0, realisation=0, window_m=1000.0,
+                         short_record=trolley)
+    rand = sw.added_part(spec, cfg, sw.ShortWaves(), from_m=800.0, length_m=length, stretch=0, realisation=0,
+                         window_m=1000.0)
+    assert part.source == "trolley" and part.seed == -1
+    i0 = int(round(800.0 / FINE_DX))
+    truth = full[i0:i0 + bare.size]
+    hp = butter(8, 1.0 / 5.0, btype="highpass", fs=1 / FINE_DX, output="sos")  # waves under 5 m
+    inner = slice(400, -400)  # 10 m from the stretch's ends: the high-pass's own end effects
+
+    def short(z):
+        return filt(hp, z)[inner]
+
+    rms = np.sqrt(np.mean(short(truth) ** 2))
+    err_measured = np.sqrt(np.mean((short(bare + part.added_m) - short(truth)) ** 2)) / rms
+    err_random = np.sqrt(np.mean((short(bare + rand.added_m) - short(truth)) ** 2)) / rms
+    assert err_measured < 0.01 and err_random > 0.2, (err_measured, err_random)

@@ -83,6 +83,13 @@ def test_the_default_site_section_validates_with_its_defaults_filled_in(tmp_path
     ({"site": {"coefficients": "fited"}}, "site.coefficients", "allowed: fitted, paper"),
     ({"site": {"coefficients": "no_such_coefficients.parquet"}}, "site.coefficients", "no such file"),
     ({"site": {"run": ["elsewhere"]}}, "site.run", "not a record"),
+    ({"site": {"short_waves": {"realisations": 0}}}, "site.short_waves.realisations", "less than the minimum of 1"),
+    ({"site": {"short_waves": {"level": 1.0}}}, "site.short_waves.level", "is not valid"),
+    ({"site": {"short_waves": {"levle": "octave"}}}, "site.short_waves.levle", "unknown config key"),
+    ({"site": {"records": {"example_line": {"recording_filter": "chebyshev"}}}},
+     "site.records.example_line.recording_filter", "does not match"),
+    ({"site": {"records": {"example_line": {"short_record": {"path": "nowhere.csv", "band_m": [0.01, 1.5]}}}}},
+     "site.records.example_line.short_record.path", "no such file"),
 ])
 def test_a_bad_site_section_is_refused_naming_the_key(tmp_path, monkeypatch, over, key, words):
     monkeypatch.chdir(tmp_path)

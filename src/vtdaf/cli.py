@@ -196,8 +196,8 @@ def _record(args, cfg, path, *, fitted: bool):
     from vtdaf.inspection.line_profile import load_record
 
     return load_record(path, cfg, tuple(args.band) if args.band else None, filtered=not args.no_filter,
-                       fitted=fitted, recording_filter=args.recording_filter, x_column=args.x_column, z_column=args.z_column, unit=args.unit,
-                       second_z_column=args.second_z_column, rails=args.rails,
+                       fitted=fitted, recording_filter=args.recording_filter, x_column=args.x_column,
+                       z_column=args.z_column, unit=args.unit, second_z_column=args.second_z_column, rails=args.rails,
                        spacing_tolerance=args.spacing_tolerance, max_gap_m=args.max_gap_m)
 
 
@@ -624,7 +624,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "DAF summary.", epilog=EXAMPLES["scenario"], formatter_class=raw)
     s.add_argument("--speed", type=float, required=True, help="train speed [km/h]")
     s.add_argument("--lam", type=float, help="track-spectrum cumulative probability, in [0, 1) (a generated profile)")
-    s.add_argument("--seed", type=int, default=0, help="irregularity realisation (default 0); with --complete, the seed of the added part")
+    s.add_argument("--seed", type=int, default=0,
+                   help="irregularity realisation (default 0); with --profile --complete, the added part's seed")
     s.add_argument("--profile", metavar="FILE", help="run over a measured record instead of a generated profile")
     s.add_argument("--from-m", type=float, help="with --profile: the record position [m] where the model's track "
                                                 "starts (default: the record's start)")

@@ -903,9 +903,10 @@ def fig_site(summary: pd.DataFrame, stretches: pd.DataFrame, path, record: str =
     """The design DAF along a measured line (the ``site`` target, :mod:`vtdaf.inspection.site`).
 
     Top: for every speed, the design DAF at p of each stretch's DAF sample (its Gumbel fit's p-quantile,
-    markers; hollow where λ's interval reaches beyond the grid the predictor is fitted on) at the stretch's
-    centre, and the predictor φ(v, λ, p) of Eq. 25 at the stretch's λ (line) with the range its interval of λ
-    gives (bars and band).  Bottom: λ of every stretch with its interval, the stretch (thick) and the window it
+    markers: the mean over the realisations of a completed record, with their range as bars; hollow where
+    λ's interval reaches beyond the grid the predictor is fitted on) at the stretch's centre, and the
+    predictor φ(v, λ, p) of Eq. 25 at the stretch's whole-band λ (line) with the range its interval of λ gives
+    (bars and band), and at λ for the DAF at that speed (dashed) where the summary has it.  Bottom: λ of every stretch with its interval, the stretch (thick) and the window it
     is fitted on (thin), and the largest λ of the paper's grid.
 
     Parameters
@@ -923,16 +924,24 @@ def fig_site(summary: pd.DataFrame, stretches: pd.DataFrame, path, record: str =
     colors = plt.get_cmap("tab10")
     p = float(summary["p"].iloc[0]) if len(summary) else float("nan")
     for i, v in enumerate(sorted(set(summary["v_kmh"]))):
-        s = summary[summary["v_kmh"] == v].sort_values("centre_m")
+        rows = summary[summary["v_kmh"] == v]
+        s = rows.drop_duplicates("stretch").sort_values("centre_m")
+        design = rows.groupby("stretch")["daf_design"].agg(["mean", "min", "max"]).loc[s["stretch"]]
         x, c = s["centre_m"].to_numpy(), colors(i % 10)
         ax.fill_between(x, s["phi_low"], s["phi_high"], color=c, alpha=0.15, lw=0)
         ax.vlines(x, s["phi_low"], s["phi_high"], color=c, lw=1.0, alpha=0.6)
         ax.plot(x, s["phi"], "-", color=c, lw=1.4, label=f"predictor φ({v:g} km/h, λ, p), band: λ's interval")
+        if "phi_eff" in s and s["phi_eff"].notna().all():
+            ax.plot(x, s["phi_eff"], "--", color=c, lw=1.2, label=f"predictor at λ for the DAF at {v:g} km/h")
+        mean = design["mean"].to_numpy()
+        if (design["max"] > design["min"]).any():
+            ax.vlines(x, design["min"], design["max"], color=c, lw=2.5, alpha=0.8)
         beyond = s["beyond_fitted_lam"].to_numpy(dtype=bool)
-        ax.plot(x[~beyond], s["daf_design"].to_numpy()[~beyond], "o", color=c, ms=6,
-                label=f"DAF sample's Gumbel quantile, {v:g} km/h")
+        several = " (mean, range: realisations)" if rows["stretch"].duplicated().any() else ""
+        ax.plot(x[~beyond], mean[~beyond], "o", color=c, ms=6,
+                label=f"DAF sample's Gumbel quantile, {v:g} km/h{several}")
         if beyond.any():
-            ax.plot(x[beyond], s["daf_design"].to_numpy()[beyond], "o", mfc="none", mec=c, ms=6,
+            ax.plot(x[beyond], mean[beyond], "o", mfc="none", mec=c, ms=6,
                     label=f"the same, λ's interval beyond {LAM_FITTED_MAX:g}")
     ax.set_ylabel(f"design DAF at p = {p:g} [-]")
     ax.set_title(f"Design DAF along the line{' ' + record if record else ''}"

@@ -120,9 +120,9 @@ def load_record(path, cfg, band_m: tuple[float, float] | None = None, *, filtere
                 fitted: bool = True, recording_filter: str = "none", **read_options) -> RecordSpectrum:
     """The record at ``path`` read and checked (:func:`vtdaf.inspection.records.read_record` with
     ``read_options``: columns, unit, rails, spacing tolerance, gaps) and made ready for the fit
-    (:func:`record_spectrum` with ``band_m``, ``filtered`` and ``recording_filter``).  ``fitted``: λ is fitted over the band, so the
-    record must be twice as long as the band's long end (the config's spectrum's, or ``band_m``'s when
-    shorter); otherwise it is only run over, and no length is asked."""
+    (:func:`record_spectrum` with ``band_m``, ``filtered`` and ``recording_filter``).  ``fitted``: λ is fitted
+    over the band, so the record must be twice as long as the band's long end (the config's spectrum's, or
+    ``band_m``'s when shorter); otherwise it is only run over, and no length is asked."""
     from vtdaf.inspection.records import parse_recording_filter, read_record
 
     _check_band_m(band_m)

@@ -28,8 +28,10 @@ whole band's λ or a value.  The same level fills the unmeasured share of λ_eff
 completed record.
 
 **A measured short-wave record** (a rail-roughness trolley or a corrugation analyser, 0.01-1.5 m) can take
-the random part's place: it is filtered by the amplitude ``sqrt(1 - G²)`` of (C1) inside its own band
-(zero phase, by FFT) and brought to the model's grid (band-limited,
+the random part's place: it measures the same waves as the record, so it is filtered by the amplitude
+complement ``1 - G`` inside its own band (zero phase, by FFT; record plus part is then the track itself
+wherever the short record reaches; a band that stops at the record's short edge leaves the transition band
+half filled) and brought to the model's grid (band-limited,
 :func:`vtdaf.inspection.records.band_limited_resample`, as the record itself is).
 """
 
@@ -94,12 +96,14 @@ class ShortWaves:
 # --- the power complement of a record's band ---------------------------------------------------------------
 
 
-def complement_factor(n_per_m, spec) -> np.ndarray:
+def complement_factor(n_per_m, spec, *, amplitude: bool = False) -> np.ndarray:
     """The factor ``1 - G(n)²`` of (C1) for the prepared record ``spec``
     (:class:`vtdaf.inspection.line_profile.RecordSpectrum`: ``G²`` its ``power_gain``, vtdaf's band-limiting
     filter times the recording car's own) at wavenumbers ``n_per_m`` [1/m]: 0 below the band's geometric
     centre (the long side is never completed), 1 above the record's Nyquist wavenumber ``1/(2 dx)``; for an
-    unfiltered record also 1 beyond the band's short end."""
+    unfiltered record also 1 beyond the band's short end.  With ``amplitude``: ``1 - G``, the amplitude
+    complement that a measured record of the same waves needs (the record holds ``G Z`` of the track's ``Z``,
+    coherently, so that ``G Z + (1 - G) Z = Z``), where an independent random part needs the power's."""
     n = np.atleast_1d(np.asarray(n_per_m, dtype=float))
     short, long_ = spec.band_m
     centre = 1.0 / math.sqrt(short * long_)
@@ -108,8 +112,8 @@ def complement_factor(n_per_m, spec) -> np.ndarray:
     side = n >= centre
     below = side & (n < nyquist)
     if np.any(below):
-        out[below] = 1.0 - np.clip(np.asarray(spec.power_gain(n[below]), dtype=float) * np.ones(np.count_nonzero(below)),
-                                   0.0, 1.0)
+        g2 = np.clip(np.asarray(spec.power_gain(n[below]), dtype=float) * np.ones(np.count_nonzero(below)), 0.0, 1.0)
+        out[below] = 1.0 - (np.sqrt(g2) if amplitude else g2)
     out[side & (n >= nyquist)] = 1.0
     if not spec.filtered:
         out[side & (n > 1.0 / short)] = 1.0
@@ -161,8 +165,9 @@ def measured_short_part(z_m: np.ndarray, x_m: np.ndarray, dx_m: float, short_ban
                         from_m: float, length_m: float, dx_model_m: float) -> np.ndarray:
     """A measured short-wave record (``z_m`` [m] at ``x_m`` [m] every ``dx_m`` [m], measured in
     ``short_band_m`` [m]) as the added part [m] of a stretch from ``from_m`` [m], ``length_m`` [m] on the
-    model's grid: detrended, filtered by the amplitude ``sqrt(1 - G²)`` of (C1) inside its own band (zero
-    phase, by FFT), and brought to the model's grid (:func:`vtdaf.inspection.records.band_limited_resample`).  ValueError when its
+    model's grid: detrended, filtered by the amplitude complement ``1 - G`` of the record's band inside its
+    own band (zero phase, by FFT; it measures the same waves as the record, coherently, so the power's
+    ``sqrt(1 - G²)`` would count the transition band up to 1.41 times; :func:`complement_factor`), and brought to the model's grid (:func:`vtdaf.inspection.records.band_limited_resample`).  ValueError when its
     band overlaps none of the waves the main record lacks, or the stretch leaves it."""
     from scipy.signal import detrend
 
@@ -173,11 +178,11 @@ def measured_short_part(z_m: np.ndarray, x_m: np.ndarray, dx_m: float, short_ban
         raise ValueError(f"the short-wave record's band {lo:g}-{hi:g} m overlaps none of the waves the record lacks "
                          f"(shorter than {band_m[0]:g} m)")
     z = detrend(np.asarray(z_m, dtype=float), type="linear")
-    spec = np.fft.rfft(z)
+    coeffs = np.fft.rfft(z)
     n = np.fft.rfftfreq(z.size, d=dx_m)
-    amp = np.sqrt(complement_factor(n, spec))
+    amp = complement_factor(n, spec, amplitude=True)
     amp[(n < 1.0 / hi) | (n > 1.0 / lo)] = 0.0
-    filtered_z = np.fft.irfft(spec * amp, n=z.size)
+    filtered_z = np.fft.irfft(coeffs * amp, n=z.size)
     n_out = math.ceil(length_m / dx_model_m) + 1
     xq = from_m + dx_model_m * np.arange(n_out)
     if xq[0] < x_m[0] - 1e-9 or xq[-1] > x_m[-1] + 1e-9:

@@ -39,7 +39,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["RecordSettings", "STRETCH_UNITS", "PROFILE_UNITS", "REALISATION_UNITS", "EFFECTIVE_UNITS",
-           "COMPARISON_UNITS", "SPREAD_UNITS", "read_site_record", "stretch_starts", "stretches", "profile_name", "profile_ids",
+           "COMPARISON_UNITS", "SPREAD_UNITS", "read_site_record", "stretch_starts", "stretches", "profile_name",
+           "profile_ids",
            "stretch_profiles", "effective_table", "run_stretch", "daf_sample", "fit_table", "comparison", "spread"]
 
 #: Units of the stretches table (:func:`stretches`).
