@@ -14,7 +14,7 @@ the full-band profile over the same stretch (``full``); every one at ``--speeds`
 script prints, per (λ, speed, reading), the mean over the seeds of μ - 1 and of φ(0.95) = the Gumbel
 quantile, each as a ratio to the full band's, with the standard error of the per-seed ratio of φ.
 
-Targets (the issue's): completed φ(0.95) within 2 % of the full band's, μ - 1 within 10 %.
+Targets: completed φ(0.95) within 2 % of the full band's, μ - 1 within 10 %.
 
 Run:  python benchmarks/completion_study.py [--seeds 8] [--lams 0.3 0.632 0.95] [--jobs 2]
 """

@@ -1,18 +1,19 @@
-"""The waves a measured record lacks, and a record brought to the model's grid.
+"""The waves a measured record lacks: completing a record below its band.
 
 A track-recording car measures the longitudinal level in a band, typically 1.5-42 m or 1.5-120 m, sampled
 every 0.25 m.  The dynamic foundation stress is made at 37-67 Hz (docs/model-form.md), i.e. by waves of
 0.8-1.5 m at 200 km/h: most of what makes the DAF at 200-250 km/h is not in the record
 (:mod:`vtdaf.model.daf_wavelengths` gives the share at each speed).  Completing a record adds it back.
 
-**The complement.**  vtdaf band-limits a record (:func:`vtdaf.inspection.records.band_limit`, zero phase, amplitude
-gain ``G(n) = |B(n)|²``), so what the record holds at wavenumber n [1/m] has the power ``G² s S̄``.  The part
-added is a random profile of the power complement
+**The complement.**  vtdaf band-limits a record (:func:`vtdaf.inspection.records.band_limit`, zero phase,
+amplitude gain ``G(n) = |B(n)|²``, times the recording car's own filter where it is declared,
+:func:`vtdaf.inspection.records.recording_gain`), so what the record holds at wavenumber n [1/m] has the power
+``G² s S̄``.  The part added is a random profile of the power complement
 
-    S_add(n) = (1 - G(n)²) s_u S̄(n)      for n ≥ n_c = 1 / sqrt(λ_short λ_long),  else 0,              (C1)
+    S_add(n) = (1 - G(n)²) s_u S̄(n)      for n ≥ n_c = 1 / sqrt(ℓ_short ℓ_long),  else 0,              (C1)
 
 ``S̄`` the config's mean spectrum (paper Eq. 7 at scale 1), ``s_u = -ln(1 - λ_u)`` the level of the waves the
-record lacks, ``n_c`` the band's geometric centre: the transition band is neither left empty nor counted
+record lacks, ``n_c`` the geometric centre of the band's wavelengths ℓ_short-ℓ_long [m]: the transition band is neither left empty nor counted
 twice, and the long side (waves longer than the band, 42 m) is never completed.  Above the record's Nyquist
 wavenumber ``G = 0``.  An unfiltered record (``filter: false``) is taken as measured exactly inside its band
 (``G = 1`` there, 0 outside).  (C1) is drawn by the model's own generator
@@ -42,18 +43,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ShortWaves", "complement_factor",
-           "complement_band_m", "realisation_seed", "short_wave_part", "measured_short_part", "stretch_level",
-           "check_completable", "AddedPart", "added_part"]
-
+__all__ = ["ShortWaves", "AddedPart", "complement_factor", "complement_band_m", "check_completable",
+           "realisation_seed", "short_wave_part", "measured_short_part", "stretch_level", "added_part"]
 
 
 @dataclass(frozen=True)
 class ShortWaves:
     """How a record is completed: ``level`` of the waves it lacks (``"octave"``, ``"whole"`` or a λ in
     [0, 1)), ``realisations`` random parts per stretch (K ≥ 1), their ``seed`` (≥ 0) and an optional
-    measured short-wave record ``record`` (a path; its ``record_band_m`` [m] and ``record_dx_m`` settings as
-    read by :func:`vtdaf.inspection.records.read_record`) used instead of the random part."""
+    measured short-wave record ``record`` (a path, the band it measured ``record_band_m`` [m], its columns and
+    unit as :func:`vtdaf.inspection.records.read_record` reads them) used instead of the random part."""
 
     level: object = "octave"
     realisations: int = 1
@@ -82,15 +81,12 @@ class ShortWaves:
 
     @classmethod
     def from_config(cls, entry: dict | None) -> "ShortWaves | None":
-        """From config ``site.short_waves`` (None or ``{enabled: false}``: no completion)."""
+        """From config ``site.short_waves`` (None or ``{enabled: false}``: no completion); a record's measured
+        short waves (``site.records.NAME.short_record``) are the site's to add."""
         if not entry or not entry.get("enabled", True):
             return None
-        band = entry.get("record_band_m")
         return cls(level=entry.get("level", "octave"), realisations=entry.get("realisations", 1),
-                   seed=entry.get("seed", 0), record=entry.get("record"),
-                   record_band_m=None if band is None else (float(band[0]), float(band[1])),
-                   z_column=entry.get("z_column", "profile_mm"), x_column=entry.get("x_column", "position_m"),
-                   unit=entry.get("unit", "mm"))
+                   seed=entry.get("seed", 0))
 
 
 # --- the power complement of a record's band ---------------------------------------------------------------
@@ -235,7 +231,7 @@ def added_part(spec, cfg, settings: ShortWaves, *, from_m: float, length_m: floa
     check_completable(cfg, spec.band_m, spec.record.dx_m)
     dx_model = cfg.irregularity.dx_m
     if short_record is not None:
-        band = settings.record_band_m or (2.0 * short_record.dx_m * 2.0, spec.band_m[0])
+        band = settings.record_band_m or (4.0 * short_record.dx_m, spec.band_m[0])  # four samples to the band
         z = measured_short_part(short_record.z_m, short_record.x_m, short_record.dx_m, band, spec, from_m, length_m,
                                 dx_model)
         return AddedPart(z, "measured", float("nan"), -1, str(short_record.path))

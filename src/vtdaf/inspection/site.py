@@ -1,4 +1,4 @@
-"""A line's design DAF from its measured record (issue 13, item 4): the workflow's ``site`` target.
+"""A line's design DAF from its measured record: the workflow's ``site`` target.
 
 A measured vertical-profile record (:func:`vtdaf.inspection.records.read_record`) is cut into *stretches*,
 each as long as the model's track (``track.n_slabs`` × ``slab.pitch_m``, the length every generated profile
@@ -12,14 +12,19 @@ the record.  For every stretch:
   unless ``filtered`` is False), over the fit band with its long end cut to half the window
   (:func:`vtdaf.inspection.line_profile.stretch_lambda`, as :func:`vtdaf.inspection.lambda_fit.sliding_estimates`
   cuts it);
+* λ for the DAF at every speed on the same window (:func:`effective_table`,
+  :mod:`vtdaf.inspection.effective_lambda`);
 * the profile the car runs over: the same prepared record under the model's track, on the model's grid
   (:func:`vtdaf.inspection.line_profile.stretch_for_model`), so that the λ of a stretch describes exactly
-  the profile of its runs;
-* one run per speed (:func:`run_stretch`: the explicit run on the prepared model, as the grid's runs), its
-  DAF sample of paper Eq. 11 and that sample's fits (:func:`vtdaf.stats.study.fit_scenario`, the grid's);
+  the profile of its runs; with ``site.short_waves`` completed below its band K times
+  (:func:`stretch_profiles`, :mod:`vtdaf.inspection.short_waves`), each completion a run of its own;
+* one run per speed and profile (:func:`run_stretch`: :func:`vtdaf.model.profile_run.run_profile` on the
+  prepared model, as the grid's runs), its DAF sample of paper Eq. 11 and that sample's fits
+  (:func:`vtdaf.stats.study.fit_scenario`, the grid's);
 * the comparison (:func:`comparison`): the sample's design DAF at ``p`` from its least-squares Gumbel fit
   (Eq. 12's quantile, the grid's estimator) beside the predictor φ(v, λ, p) of Eq. 25
-  (:func:`vtdaf.inspection.design.design_daf`) at the stretch's λ and at both ends of its interval.
+  (:func:`vtdaf.inspection.design.design_at_lambda`) at the stretch's λ and at λ for the DAF, each with the
+  ends of its interval; and the spread over the realisations (:func:`spread`).
 
 The tables' ``seed`` is :data:`vtdaf.stats.scenario_fit.RECORD_SEED` (no random sample) and their ``lam``
 the stretch's estimate.  Near the record's ends (within about the band's long end, 200 m by default) the
@@ -39,9 +44,9 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["RecordSettings", "STRETCH_UNITS", "PROFILE_UNITS", "REALISATION_UNITS", "EFFECTIVE_UNITS",
-           "COMPARISON_UNITS", "SPREAD_UNITS", "read_site_record", "stretch_starts", "stretches", "profile_name",
-           "profile_ids",
-           "stretch_profiles", "effective_table", "run_stretch", "daf_sample", "fit_table", "comparison", "spread"]
+           "COMPARISON_UNITS", "SPREAD_UNITS", "read_site_record", "read_short_record", "stretch_starts",
+           "stretches", "profile_name", "profile_ids", "stretch_profiles", "effective_table", "run_stretch", "daf_sample",
+           "fit_table", "comparison", "spread"]
 
 #: Units of the stretches table (:func:`stretches`).
 STRETCH_UNITS = {"stretch": "-", "from_m": "m", "to_m": "m", "centre_m": "m", "window_from_m": "m",
