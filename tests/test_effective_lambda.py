@@ -15,7 +15,7 @@ from vtdaf.inspection import effective_lambda as el
 from vtdaf.inspection import lambda_fit as lf
 from vtdaf.model import daf_wavelengths as dw
 from vtdaf.model import diagnosis, params
-from vtdaf.model.irregularity import lambda_scale, mean_psd
+from vtdaf.model.irregularity import mean_psd
 from vtdaf.model.simulate import build_model
 
 from test_lambda_fit import gaussian_record

@@ -9,7 +9,6 @@ band-pass and decimation to 0.25 m, not vtdaf's filter).  The runs are on the sh
 tests/workflow_small.yaml with few seeds; the full studies are benchmarks/completion_study.py (docs/benchmarks.md).
 """
 
-import json
 import math
 
 import numpy as np
@@ -338,8 +337,6 @@ def test_a_measured_short_wave_record_restores_the_track(cfg):
     power it misses by more than 20 % (42 %: the random part is uncorrelated with the waves it stands for).  The
     part is the record's own amplitude complement, 1 - G: with √(1 - G²) the transition band would be counted
     up to 1.41 times."""
-    from scipy.signal import sosfiltfilt as filt
-
     length = build_model(cfg).track.length_m
     full = gaussian_record(lambda f: mean_psd(f), 1638.4, FINE_DX, (0.1, 200.0), np.random.default_rng(9))
     x_fine = FINE_DX * np.arange(full.size)
@@ -360,7 +357,7 @@ def test_a_measured_short_wave_record_restores_the_track(cfg):
     inner = slice(400, -400)  # 10 m from the stretch's ends: the high-pass's own end effects
 
     def short(z):
-        return filt(hp, z)[inner]
+        return sosfiltfilt(hp, z)[inner]
 
     rms = np.sqrt(np.mean(short(truth) ** 2))
     err_measured = np.sqrt(np.mean((short(bare + part.added_m) - short(truth)) ** 2)) / rms

@@ -311,7 +311,9 @@ def stretch_for_model(z_m: np.ndarray, x_m: np.ndarray, dx_record_m: float, from
     band-limited interpolation otherwise (:func:`vtdaf.inspection.records.band_limited_resample`: a
     linear one would put the images of every wave near multiples of the record's sampling wavenumber);
     ValueError when the stretch leaves the record."""
-    n = math.ceil(length_m / dx_m) + 1
+    from vtdaf.model.profile_run import track_samples
+
+    n = track_samples(length_m, dx_m)
     end = from_m + (n - 1) * dx_m
     if from_m < x_m[0] - 1e-9 or end > x_m[-1] + 1e-9:
         raise ValueError(f"--from-m {from_m:g}: the model's track needs {length_m:g} m of record from there, to "

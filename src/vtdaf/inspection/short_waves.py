@@ -44,7 +44,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["ShortWaves", "AddedPart", "complement_factor", "complement_band_m", "check_completable",
-           "realisation_seed", "short_wave_part", "measured_short_part", "stretch_level", "added_part"]
+           "realisation_seed", "short_wave_part", "measured_short_part", "stretch_level", "stretch_centre_m",
+           "added_part"]
 
 
 @dataclass(frozen=True)
@@ -167,6 +168,8 @@ def measured_short_part(z_m: np.ndarray, x_m: np.ndarray, dx_m: float, short_ban
     band overlaps none of the waves the main record lacks, or the stretch leaves it."""
     from scipy.signal import detrend
 
+    from vtdaf.model.profile_run import track_samples
+
     lo, hi = short_band_m
     band_m = spec.band_m
     # the complement's wavelengths: the band's centre down; the short record must reach below the band's short end
@@ -179,8 +182,7 @@ def measured_short_part(z_m: np.ndarray, x_m: np.ndarray, dx_m: float, short_ban
     amp = complement_factor(n, spec, amplitude=True)
     amp[(n < 1.0 / hi) | (n > 1.0 / lo)] = 0.0
     filtered_z = np.fft.irfft(coeffs * amp, n=z.size)
-    n_out = math.ceil(length_m / dx_model_m) + 1
-    xq = from_m + dx_model_m * np.arange(n_out)
+    xq = from_m + dx_model_m * np.arange(track_samples(length_m, dx_model_m))
     if xq[0] < x_m[0] - 1e-9 or xq[-1] > x_m[-1] + 1e-9:
         raise ValueError(f"the short-wave record covers {x_m[0]:g}-{x_m[-1]:g} m; the stretch needs "
                          f"{xq[0]:g}-{xq[-1]:g} m")
@@ -221,11 +223,20 @@ class AddedPart:
     source: str
 
 
+def stretch_centre_m(from_m: float, length_m: float, dx_m: float) -> float:
+    """The centre [m] of the stretch from ``from_m`` [m] under the model's track of ``length_m`` [m] on its
+    grid of ``dx_m`` [m] (the track spans ``track_samples - 1`` steps), where its λ window is centred."""
+    from vtdaf.model.profile_run import track_samples
+
+    return from_m + 0.5 * (track_samples(length_m, dx_m) - 1) * dx_m
+
+
 def added_part(spec, cfg, settings: ShortWaves, *, from_m: float, length_m: float, stretch: int, realisation: int,
-               window_m: float, short_record=None) -> AddedPart:
+               window_m: float, short_record=None, level: tuple[str, float] | None = None) -> AddedPart:
     """The part (C1) added to the stretch of the prepared record ``spec``
     (:class:`vtdaf.inspection.line_profile.RecordSpectrum`) from ``from_m`` [m], ``length_m`` [m] long: drawn at
-    the level of :func:`stretch_level` (the window of ``window_m`` [m] about the stretch) with
+    the level of :func:`stretch_level` (the window of ``window_m`` [m] about the stretch; ``level``, its
+    (name, scale), when the caller has it already: the same for every realisation of a stretch) with
     :func:`realisation_seed` of (``settings.seed``, ``stretch``, ``realisation``), or taken from
     ``short_record`` (a :class:`vtdaf.inspection.records.Record` read from ``settings.record``)."""
     check_completable(cfg, spec.band_m, spec.record.dx_m)
@@ -235,8 +246,9 @@ def added_part(spec, cfg, settings: ShortWaves, *, from_m: float, length_m: floa
         z = measured_short_part(short_record.z_m, short_record.x_m, short_record.dx_m, band, spec, from_m, length_m,
                                 dx_model)
         return AddedPart(z, "measured", float("nan"), -1, str(short_record.path))
-    centre = from_m + 0.5 * (math.ceil(length_m / dx_model)) * dx_model
-    name, scale = stretch_level(spec, settings.level, centre, window_m)
+    if level is None:
+        level = stretch_level(spec, settings.level, stretch_centre_m(from_m, length_m, dx_model), window_m)
+    name, scale = level
     seed = realisation_seed(settings.seed, stretch, realisation)
     z = short_wave_part(cfg, spec, scale, length_m, seed)
     return AddedPart(z, name, float(-math.expm1(-scale)), seed, "random")

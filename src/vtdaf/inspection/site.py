@@ -221,6 +221,11 @@ def stretch_profiles(spec, from_m, *, length_m: float, dx_m: float, cfg=None, sh
     k_real = 1 if short_waves is None else short_waves.realisations
     for k, start in enumerate(np.asarray(from_m, dtype=float)):
         eta = stretch_for_model(spec.z_m, rec.x_m, rec.dx_m, float(start), length_m, dx_m)
+        level = None
+        if short_waves is not None and short_record is None:  # one level for all the stretch's realisations
+            from vtdaf.inspection.short_waves import stretch_centre_m, stretch_level
+
+            level = stretch_level(spec, short_waves.level, stretch_centre_m(float(start), length_m, dx_m), window_m)
         for r in range(k_real):
             if short_waves is None:
                 added, info = np.zeros(n), ("none", float("nan"), -1, "none")
@@ -228,7 +233,7 @@ def stretch_profiles(spec, from_m, *, length_m: float, dx_m: float, cfg=None, sh
                 from vtdaf.inspection.short_waves import added_part
 
                 part = added_part(spec, cfg, short_waves, from_m=float(start), length_m=length_m, stretch=k,
-                                  realisation=r, window_m=window_m, short_record=short_record)
+                                  realisation=r, window_m=window_m, short_record=short_record, level=level)
                 added, info = part.added_m, (part.level, part.level_lam, part.seed, part.source)
             parts["stretch"].append(np.full(n, k, dtype=np.int64))
             parts["realisation"].append(np.full(n, r, dtype=np.int64))
