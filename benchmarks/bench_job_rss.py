@@ -28,12 +28,13 @@ import sys
 import tempfile
 from pathlib import Path
 
+from vtdaf import tables
+
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 #: Fig. 5 and the frequency diagnosis: the two jobs that peaked above 300 MB on the paper's grid.
 TARGETS = ["results/figures/fig05_longitudinal.png", "results/figures/diagnosis.png",
-           "results/tables/diagnosis_transfer.parquet", "results/tables/diagnosis_spectra.parquet",
-           "results/tables/diagnosis_frequencies.parquet"]
+           *(t.under() for t in (tables.DIAGNOSIS_TRANSFER, tables.DIAGNOSIS_SPECTRA, tables.DIAGNOSIS_FREQUENCIES))]
 #: The rules that may make them in either tree (the diagnosis was one job before it was three).
 RULES = ["fig05_longitudinal", "diagnosis", "diagnosis_spectra", "fig_diagnosis"]
 #: What the targets read from the finished tree.

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf import workflow_support as ws
 from vtdaf.model.params import load_config
 from vtdaf.model.scenario import peaks_table
@@ -72,8 +72,8 @@ def compare(results: Path, method: str, order: int, dt_s: float | None) -> None:
     for lam in LAMS:
         name = ws.scenario_id(V_KMH, lam, 0)
         profile = io.read_table(results / "irregularity" / f"lam{ws.number_name(lam)}_s0.parquet",
-                                kind="irregularity_profile")
-        ref_daf = io.read_table(results / "daf" / f"{name}.parquet", kind="daf")
+                                tables.IRREGULARITY_PROFILE)
+        ref_daf = io.read_table(results / "daf" / f"{name}.parquet", tables.DAF)
         t0 = time.perf_counter()
         if method == "explicit" and lam == LAMS[0]:
             run_dynamic(model, V_KMH, profile["eta_m"].to_numpy(), cfg.irregularity.dx_m, run_length_m=1.0)  # JIT
@@ -115,13 +115,13 @@ def rerun_explicit(results: Path, lam: float) -> None:
     cfg = load_config()
     model = build_model(cfg)
     profile = io.read_table(results / "irregularity" / f"lam{ws.number_name(lam)}_s0.parquet",
-                            kind="irregularity_profile")
+                            tables.IRREGULARITY_PROFILE)
     eta = profile["eta_m"].to_numpy()
     run_dynamic(model, V_KMH, eta, cfg.irregularity.dx_m, run_length_m=1.0, method="explicit")  # JIT / cache load
     t0 = time.perf_counter()
     run = run_dynamic(model, V_KMH, eta, cfg.irregularity.dx_m, method="explicit")
     wall = time.perf_counter() - t0
-    stored = io.read_table(results / "runs" / f"{ws.scenario_id(V_KMH, lam, 0)}.parquet", kind="peaks")
+    stored = io.read_table(results / "runs" / f"{ws.scenario_id(V_KMH, lam, 0)}.parquet", tables.PEAKS)
     same = (np.array_equal(stored["peak_front_Pa"].to_numpy(), run.peak_front_Pa)
             and np.array_equal(stored["peak_rear_Pa"].to_numpy(), run.peak_rear_Pa))
     print(f"explicit rerun, lambda {lam:g}: {run.n_steps} steps, {wall:.1f} s ({run.wall_s / run.n_steps * 1e6:.1f} "

@@ -21,7 +21,7 @@ from pathlib import Path
 import pandas as pd
 import pyarrow.parquet as pq
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf import workflow_support as ws
 from vtdaf.model.params import load_config
 
@@ -35,9 +35,8 @@ def make_sample_tables(folder: Path) -> list[Path]:
     profile, psd = ws.irregularity_tables(cfg, lam, seed)
     meta = dict(config=cfg, scenario=ws.scenario_meta(lam=lam, seed=seed))
     return [
-        io.write_table(profile, folder / "lam0.632_s0.parquet", kind="irregularity_profile",
-                       units=ws.PROFILE_UNITS, **meta),
-        io.write_table(psd, folder / "psd_lam0.632_s0.parquet", kind="irregularity_psd", units=ws.PSD_UNITS, **meta),
+        io.write_table(profile, folder / "lam0.632_s0.parquet", tables.IRREGULARITY_PROFILE, **meta),
+        io.write_table(psd, folder / "psd_lam0.632_s0.parquet", tables.IRREGULARITY_PSD, **meta),
     ]
 
 
@@ -56,16 +55,17 @@ def show(path: Path) -> None:
 
     # 2. The same through vtdaf.io (read_table refuses a table of another kind).
     assert io.read_units(path) == units and io.read_metadata(path) == meta
-    df = io.read_table(path, kind=meta["kind"])
+    table = tables.of_kind(meta["kind"])  # the declared table: its columns, units, keys (vtdaf.tables)
+    df = io.read_table(path, table)
 
     # 3. Ordinary pandas from here on.
-    if meta["kind"] == "irregularity_profile":
+    if table is tables.IRREGULARITY_PROFILE:
         print(f"   profile rms {df['eta_m'].std(ddof=0) * 1e3:.6f} mm, largest |eta| "
               f"{df['eta_m'].abs().max() * 1e3:.6f} mm over {df['x_m'].max():g} m")
-    elif meta["kind"] == "irregularity_psd":
+    elif table is tables.IRREGULARITY_PSD:
         print(f"   {len(df)} in-band frequencies, wavelengths {1 / df['f_per_m'].max():.4g} to "
               f"{1 / df['f_per_m'].min():.4g} m")
-    elif meta["kind"] == "daf":
+    elif table is tables.DAF:
         print(df.groupby(["v_kmh", "lam", "seed"])["daf"].agg(["count", "mean", "std", "max"]).to_string())
     else:
         print(df.iloc[:3, :8].to_string(index=False))  # the first rows and columns

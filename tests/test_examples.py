@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import io
+from vtdaf import io, tables
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((REPO / "examples").glob("*.py"))
@@ -84,13 +84,11 @@ def check_read_tables(out: str, tmp_path) -> None:
     assert "kind: irregularity_profile" in out  # describe_table, as `vtdaf inspect` prints it
 
     # Given a folder, it reads every table found there: here a small DAF table written as the workflow does.
-    from vtdaf.model.daf import DAF_UNITS
-
     daf = pd.DataFrame({"v_kmh": 400.0, "lam": 0.632, "seed": 0, "fastener": [10, 11, 10, 11],
                         "x_m": [6.615, 7.245, 6.615, 7.245], "bogie": ["front", "front", "rear", "rear"],
                         "sigma_d_Pa": [3.0e4, 3.2e4, 3.1e4, 2.9e4], "sigma_0_Pa": 2.5e4})
     daf["daf"] = daf["sigma_d_Pa"] / daf["sigma_0_Pa"]
-    io.write_table(daf, tmp_path / "mine" / "daf" / "v400_lam0.632_s0.parquet", kind="daf", units=DAF_UNITS,
+    io.write_table(daf, tmp_path / "mine" / "daf" / "v400_lam0.632_s0.parquet", tables.DAF,
                    scenario={"v_kmh": 400.0, "lam": 0.632, "seed": 0})
     out = run_example(REPO / "examples" / "read_tables.py", "mine", cwd=tmp_path)
     assert "daf/v400_lam0.632_s0.parquet: a 'daf' table, 4 rows" in out

@@ -5,6 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from vtdaf import tables
 from vtdaf.stats import fidelity
 
 
@@ -36,7 +37,7 @@ def _fits(mu_off, beta_off, seeds=3):
 def test_cells_are_the_surface_with_known_offsets():
     fits = _fits(lambda v, lam: 0.01 * (v / 100), lambda v, lam: -0.1 if lam == 0.99 else 0.05)
     cells = fidelity.surface_cells(fits, mu_col="gumbel_lsq_mu", beta_col="gumbel_lsq_beta")
-    assert list(cells.columns) == list(fidelity.CELL_UNITS)
+    assert list(cells.columns) == list(tables.SURFACE_CELLS.columns)
     # v >= 150 and λ > 0 only: 3 speeds x 3 λ
     assert len(cells) == 9 and cells["v_kmh"].min() == 150.0 and cells["lam"].min() == 0.25
     for r in cells.itertuples():

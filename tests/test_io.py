@@ -9,18 +9,21 @@ import pandas as pd
 import pytest
 
 from vtdaf import io
+from vtdaf.tables import Table
 
 FRAME = pd.DataFrame({"v_kmh": [400.0, 350.0], "daf": [1.2, 1.1]})
 UNITS = {"v_kmh": "km/h", "daf": "-"}
+TEST = Table("test", "A table for the tests.", UNITS)
 
 # Written in a child process so that the test's umask does not leak into the rest of the session.
 WRITE = """
 import os, sys
 import pandas as pd
 from vtdaf import io
+from vtdaf.tables import Table
 os.umask(int(sys.argv[1], 8))
 df = pd.DataFrame({"v_kmh": [400.0, 350.0], "daf": [1.2, 1.1]})
-io.write_table(df, sys.argv[2] + "/t.parquet", kind="test", units={"v_kmh": "km/h", "daf": "-"})
+io.write_table(df, sys.argv[2] + "/t.parquet", Table("test", "-", {"v_kmh": "km/h", "daf": "-"}))
 io.write_csv(df, sys.argv[2] + "/t.csv")
 """
 
@@ -35,10 +38,10 @@ def test_written_files_have_the_umask_mode(tmp_path, umask, mode):
 
 
 def test_same_table_same_bytes_and_readable(tmp_path):
-    a = io.write_table(FRAME, tmp_path / "a.parquet", kind="test", units=UNITS, config_hash="x")
-    b = io.write_table(FRAME, tmp_path / "b.parquet", kind="test", units=UNITS, config_hash="x")
+    a = io.write_table(FRAME, tmp_path / "a.parquet", TEST, config_hash="x")
+    b = io.write_table(FRAME, tmp_path / "b.parquet", TEST, config_hash="x")
     assert a.read_bytes() == b.read_bytes()
-    pd.testing.assert_frame_equal(io.read_table(a, kind="test"), FRAME)
+    pd.testing.assert_frame_equal(io.read_table(a, TEST), FRAME)
     assert io.read_units(a) == UNITS
     assert (tmp_path / "c.csv").exists() is False
     io.write_csv(FRAME, tmp_path / "c.csv")
@@ -53,6 +56,6 @@ def test_failed_write_leaves_nothing(tmp_path):
     with pytest.raises(RuntimeError, match="disk full"):
         io.atomic_write(tmp_path / "x.parquet", fail)
     assert list(tmp_path.iterdir()) == []
-    with pytest.raises(io.TableError, match="no unit given for column"):
-        io.write_table(FRAME, tmp_path / "y.parquet", kind="test", units={"v_kmh": "km/h"})
+    with pytest.raises(io.TableError, match="column.s. daf are not declared"):
+        io.write_table(FRAME, tmp_path / "y.parquet", Table("test", "-", {"v_kmh": "km/h"}))
     assert list(tmp_path.iterdir()) == []

@@ -12,15 +12,16 @@ PKG = Path(__file__).resolve().parents[1] / "src" / "vtdaf"
 ALLOWED = {
     "paper": set(),
     "top": set(),
-    "io": {"top"},
-    "model": {"paper", "io", "top"},
-    "stats": {"paper", "io", "top", "model"},
-    "inspection": {"paper", "io", "top", "model", "stats"},
-    "calibration": {"paper", "io", "top", "model", "stats", "inspection"},
-    "figures": {"paper", "io", "top", "model", "stats", "inspection", "calibration"},
-    "cli": {"paper", "io", "top", "model", "stats", "inspection", "calibration", "figures"},
+    "tables": set(),
+    "io": {"top", "tables"},
+    "model": {"paper", "io", "top", "tables"},
+    "stats": {"paper", "io", "top", "tables", "model"},
+    "inspection": {"paper", "io", "top", "tables", "model", "stats"},
+    "calibration": {"paper", "io", "top", "tables", "model", "stats", "inspection"},
+    "figures": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration"},
+    "cli": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures"},
     "__main__": {"cli"},
-    "workflow_support": {"paper", "io", "top", "model", "stats", "inspection", "calibration", "figures"},
+    "workflow_support": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures"},
 }
 
 

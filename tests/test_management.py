@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import io, paper
+from vtdaf import io, paper, tables
 from vtdaf.inspection import management as mg
 from vtdaf.inspection import track_quality as tq
 from vtdaf.model.params import from_dict
@@ -97,8 +97,8 @@ def test_table7_columns_and_differences():
 def test_predict_lookup_uses_the_table_only_for_the_same_config(tmp_path):
     cfg = SMALL
     df = pd.DataFrame({"measure": ["mco10"], "statistic_at_lam_mid_mm": [2.0]})
-    io.write_table(df, tmp_path / "table7.parquet", kind="table7_management",
-                   units={"measure": "-", "statistic_at_lam_mid_mm": "mm"}, config_hash=cfg.config_hash())
+    io.write_table(df, tmp_path / "table7.parquet", tables.TABLE7_MANAGEMENT,
+                   config_hash=cfg.config_hash())
     got = mg.lambda_of_management_value("mco10", 2.0, cfg, tmp_path / "table7.parquet")
     assert got.lam == pytest.approx(mg.LAM_MID) and "from" in got.source
     other = from_dict({"inspection": {"samples": 2, "sample_length_m": 400.0}})

@@ -6,10 +6,10 @@ import sys
 
 import pytest
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.inspection import management as mg
 from vtdaf.stats import predictor as pr
-from vtdaf.model.params import from_dict
+from vtdaf.model.params import from_dict, reading_summary
 
 PAPER = pr.PredictorCoefficients.paper()
 
@@ -27,6 +27,11 @@ def json_lines(r):
 def test_point_lambda_prints_eq25(tmp_path):
     r = predict("--speed", "350", "--lam", "0.9", "--p", "0.95", "--coefficients", "paper", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
+    # which config it used: on stderr, and in every JSON record
+    assert f"vtdaf: config (built-in defaults) [{from_dict().config_hash()}]" in r.stderr
+    (rec,) = json_lines(predict("--speed", "350", "--lam", "0.9", "--coefficients", "paper", "--json", cwd=tmp_path))
+    assert rec["config"] == {"file": None, "overlays": [], "set": [], "hash": from_dict().config_hash(),
+                             "reading": reading_summary(from_dict())}
     phi = float(pr.phi(350.0, 0.9, 0.95, PAPER))
     assert f"{phi:.3f}" in r.stdout.splitlines()[-1]
     assert "paper" in r.stdout and "critical speed" in r.stdout
@@ -67,7 +72,7 @@ def test_coefficients_default_file_and_missing(tmp_path):
     # A fit of this workflow's form, as the default path and as a named file (Parquet and JSON).
     coef = pr.PredictorCoefficients(mu_char_high=1.5, mu_char_mid=1.25, beta_char_mid=0.13)
     path = tmp_path / "results" / "tables" / "predictor_coefficients.parquet"
-    io.write_table(coef.to_table(), path, kind="predictor_coefficients", units=pr.COEFFICIENT_UNITS)
+    io.write_table(coef.to_table(), path, tables.PREDICTOR_COEFFICIENTS)
     (json_path := tmp_path / "c.json").write_text(json.dumps(coef.to_dict()))
     expected = float(pr.phi(350.0, 0.9, 0.95, coef))
     for extra in ([], ["--coefficients", str(path)], ["--coefficients", str(json_path)]):

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf import workflow_support as ws
 from vtdaf.model import prepared
 from vtdaf.model.params import from_dict
@@ -103,18 +103,20 @@ def test_columns_written_without_pandas_are_the_dataframes_bytes(model, tmp_path
     run = run_dynamic(model, 300.0, eta, 0.025)
     peaks = prepared.peaks_columns(run, model.daf_fasteners(), 300.0, 0.632, 0)
     hist, units = prepared.history_table_columns(run, 300.0, 0.632, 0)
-    for kind, cols, df, u in (("peaks", peaks, peaks_table(model, run, 300.0, 0.632, 0), prepared.PEAKS_UNITS),
-                              ("history", hist, history_table(run, 300.0, 0.632, 0)[0], units)):
+    for table, cols, df in ((tables.PEAKS, peaks, peaks_table(model, run, 300.0, 0.632, 0)),
+                            (tables.HISTORY, hist, history_table(run, 300.0, 0.632, 0)[0])):
+        kind = table.kind
         meta = dict(config=model.cfg, scenario=ws.scenario_meta(300.0, 0.632, 0))
-        io.write_columns(cols, tmp_path / f"{kind}_cols.parquet", kind=kind, units=u, **meta)
-        io.write_table(df, tmp_path / f"{kind}_df.parquet", kind=kind, units=u, **meta)
+        io.write_columns(cols, tmp_path / f"{kind}_cols.parquet", table, **meta)
+        io.write_table(df, tmp_path / f"{kind}_df.parquet", table, **meta)
         assert (tmp_path / f"{kind}_cols.parquet").read_bytes() == (tmp_path / f"{kind}_df.parquet").read_bytes()
-        back = io.read_columns(tmp_path / f"{kind}_cols.parquet", list(cols), kind=kind)
+        assert io.read_units(tmp_path / f"{kind}_cols.parquet") == (units if kind == "history" else table.units)
+        back = io.read_columns(tmp_path / f"{kind}_cols.parquet", list(cols), table)
         assert all(np.array_equal(a, b) for a, b in zip(back, cols.values(), strict=True))
         assert all(a.flags.writeable for a in back)
     pd.testing.assert_frame_equal(io.read_table(tmp_path / "peaks_cols.parquet"), peaks_table(model, run, 300.0, 0.632, 0))
     with pytest.raises(io.TableError, match="expected a 'history' table, found 'peaks'"):
-        io.read_columns(tmp_path / "peaks_cols.parquet", ["x_m"], kind="history")
+        io.read_columns(tmp_path / "peaks_cols.parquet", ["x_m"], tables.HISTORY)
 
 
 def test_the_dynamics_job_imports_neither_pandas_nor_scipys_solvers(model, saved, tmp_path):
@@ -124,17 +126,17 @@ def test_the_dynamics_job_imports_neither_pandas_nor_scipys_solvers(model, saved
     measured in benchmarks/bench_grid.py."""
     _, eta = irregularity(model.cfg, model.track.length_m, 0.632, 0)
     io.write_columns({"x_m": 0.025 * np.arange(eta.size), "eta_m": eta}, tmp_path / "profile.parquet",
-                     kind="irregularity_profile", units={"x_m": "m", "eta_m": "m"})
+                     tables.IRREGULARITY_PROFILE)
     code = f"""
 import sys
-from vtdaf import io, workflow_support as ws
+from vtdaf import io, tables, workflow_support as ws
 from vtdaf.model import prepared
 from vtdaf.model.params import from_dict
 cfg = from_dict({SHORT!r})
 prep = prepared.load({str(saved)!r}, cfg)
-x, eta = io.read_columns({str(tmp_path / "profile.parquet")!r}, ["x_m", "eta_m"], kind="irregularity_profile")
+x, eta = io.read_columns({str(tmp_path / "profile.parquet")!r}, ["x_m", "eta_m"], tables.IRREGULARITY_PROFILE)
 peaks, hist, units = ws.scenario_run(400.0, 0.632, 0, x, eta, cfg, prepared=prep)
-io.write_columns(peaks, {str(tmp_path / "peaks.parquet")!r}, kind="peaks", units=prepared.PEAKS_UNITS, config=cfg)
+io.write_columns(peaks, {str(tmp_path / "peaks.parquet")!r}, tables.PEAKS, config=cfg)
 heavy = sorted(m for m in sys.modules if m.split(".")[0] == "pandas" or m.startswith(("scipy.sparse",
                "scipy.optimize", "scipy.stats", "scipy.interpolate", "matplotlib", "vtdaf.model.simulate",
                "vtdaf.model.system", "vtdaf.model.track")))
@@ -162,8 +164,8 @@ def test_the_time_step_table_says_how_each_speed_is_integrated(model, tmp_path):
     assert list(cols_qs["method"]) == ["quasi_static_track", "explicit"] and np.isnan(cols_qs["dt_s"][0])
     assert list(cols_qs["n_steps"]) == [0, 2700]
     a, b = tmp_path / "columns.parquet", tmp_path / "frame.parquet"
-    io.write_columns(cols, a, kind="time_steps", units=prepared.TIME_STEP_UNITS, config=model.cfg)
-    io.write_table(pd.DataFrame(cols), b, kind="time_steps", units=prepared.TIME_STEP_UNITS, config=model.cfg)
+    io.write_columns(cols, a, tables.TIME_STEPS, config=model.cfg)
+    io.write_table(pd.DataFrame(cols), b, tables.TIME_STEPS, config=model.cfg)
     assert a.read_bytes() == b.read_bytes()
 
 

@@ -5,16 +5,17 @@ test_lambda_fit.py; the reading checks of records.py in test_records.py."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import cli
+from vtdaf import cli, tables
 from vtdaf.inspection import line_profile as lp
 from vtdaf.inspection.design import design_daf, load_coefficients
 from vtdaf.model.irregularity import generate_profile
-from vtdaf.model.params import load_config
+from vtdaf.model.params import load_config, reading_summary
 
 DX = 0.25
 
@@ -49,9 +50,15 @@ def rec4k(tmp_path_factory):
 
 def test_profile_json_has_lambda_interval_bands_windows(rec4k, capsys):
     p, _, _ = rec4k
-    code, out, _ = _main(capsys, "profile", p, "--json")
+    code, out, err = _main(capsys, "profile", p, "--json", "--set", "inspection.samples=5")
     assert code == 0
     d = json.loads(out)
+    # which config it used, in the JSON and on stderr (./config.yaml when the test runs in the checkout)
+    file = "config.yaml" if Path("config.yaml").exists() else None
+    cfg = load_config(file, overrides={"inspection": {"samples": 5}})
+    assert d["config"] == {"file": file, "overlays": [], "set": ["inspection.samples=5"], "hash": cfg.config_hash(),
+                           "reading": reading_summary(cfg)}
+    assert f"vtdaf: config {file or '(built-in defaults)'} --set inspection.samples=5 [{cfg.config_hash()}]" in err
     assert d["lam_ci"][0] < d["lam"] < d["lam_ci"][1]
     assert abs(d["lam"] - 0.8) < 0.02 and d["lam_ci"][0] < 0.8 < d["lam_ci"][1]
     assert d["band_m"] == [1.0, 200.0]
@@ -103,7 +110,7 @@ def test_profile_out_writes_tables_with_units_and_a_figure(rec4k, tmp_path, caps
     p, _, _ = rec4k
     code, out, err = _main(capsys, "profile", p, "--out", tmp_path / "o", "--window-m", 500, "--step-m", 250)
     assert code == 0 and "lambda" in out
-    win = read_table(tmp_path / "o" / "line_windows.parquet", kind="record_windows")
+    win = read_table(tmp_path / "o" / "line_windows.parquet", tables.RECORD_WINDOWS)
     assert len(win) == 15 and np.allclose(np.diff(win["start_m"]), 250.0)
     assert read_units(tmp_path / "o" / "line_windows.parquet")["lam"] == "-"
     bands = read_table(tmp_path / "o" / "line_bands.parquet")

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
+from vtdaf import tables
 from vtdaf.stats import sensitivity as sens
 from vtdaf.io import read_metadata, read_table, read_units
 from vtdaf.model.params import ConfigError, defaults
@@ -120,7 +121,7 @@ def _synthetic():
 
 def test_run_table_is_sorted_tidy_and_refuses_duplicates():
     t = _synthetic()
-    assert list(t.columns) == sens.RUN_COLUMNS and set(sens.RUN_UNITS) == set(t.columns)
+    assert list(t.columns) == list(tables.SENSITIVITY_RUN.columns)
     assert len(t) == 2 * 2 * 7
     assert list(dict.fromkeys(t["variant"])) == ["other", "default"]  # order of first appearance
     assert t.groupby("variant")[["v_kmh", "lam", "seed"]].apply(
@@ -132,7 +133,7 @@ def test_run_table_is_sorted_tidy_and_refuses_duplicates():
 
 def test_summary_means_sds_and_paper_rows():
     s = sens.summarise(_synthetic())
-    assert list(s.columns) == sens.SUMMARY_COLUMNS and set(sens.SUMMARY_UNITS) == set(s.columns)
+    assert list(s.columns) == list(tables.SENSITIVITY_SUMMARY.columns)
     d = s[s["variant"] == "default"].set_index(["v_kmh", "lam", "quantity"])
     mu = 1 + 0.2 * 1.632
     r = d.loc[(400.0, 0.632, "mu")]
@@ -240,8 +241,8 @@ def test_small_sensitivity_run(tmp_path):
     r = _snakemake("--directory", str(tmp_path), "--configfile", str(SMALL), "-j2", "sensitivity")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     res = tmp_path / "results" / "sensitivity"
-    t = read_table(res / "sensitivity.parquet", kind="sensitivity")
-    assert list(t.columns) == sens.RUN_COLUMNS
+    t = read_table(res / "sensitivity.parquet", tables.SENSITIVITY)
+    assert list(t.columns) == list(tables.SENSITIVITY_RUN.columns)
     assert read_units(res / "sensitivity.parquet")["v_kmh"] == "km/h"
     assert read_metadata(res / "sensitivity.parquet")["config_hash"]
     # per variant: λ = 0 one seed, λ = 0.632 and 0.99 two seeds, at 200 and 400 km/h; seed 2 at (400, 0.632)
@@ -254,7 +255,7 @@ def test_small_sensitivity_run(tmp_path):
     a = t[t["variant"] == "default"]["mu"].to_numpy()
     b = t[t["variant"] == "layers_whole_track"]["mu"].to_numpy()
     assert not np.allclose(a, b)
-    s = read_table(res / "summary.parquet", kind="sensitivity_summary")
+    s = read_table(res / "summary.parquet", tables.SENSITIVITY_SUMMARY)
     paper = sens.paper_rows(s)
     for variant in ("default", "layers_whole_track"):
         p = paper[paper["variant"] == variant].set_index("target")

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from workflow_helpers import needs_snakemake, snakemake
 
-from vtdaf import io, paper
+from vtdaf import io, paper, tables
 from vtdaf.figures.common import is_blank
 from vtdaf.model.params import from_dict
 from vtdaf.stats import field_validation as fv
@@ -109,10 +109,10 @@ def _stats_from_peaks(peaks: pd.DataFrame) -> pd.DataFrame:
 @needs_snakemake
 @pytest.mark.workflow
 def test_the_validation_table_is_its_run_files_statistics(validation_run):
-    table = io.read_table(validation_run / "validation.parquet", kind="validation")
+    table = io.read_table(validation_run / "validation.parquet", tables.VALIDATION)
     assert set(table["vehicle"]) == {"crh380a_m2", "crh2"} and set(table["cars"]) == {1, 2}
     assert io.read_units(validation_run / "validation.parquet")["v_kmh"] == "km/h"
-    peaks = pd.concat([io.read_table(p, kind="validation_peaks")
+    peaks = pd.concat([io.read_table(p, tables.VALIDATION_PEAKS)
                        for p in sorted((validation_run / "cases").rglob("*_peaks.parquet"))], ignore_index=True)
     per_run = peaks.groupby(["vehicle", "cars", "seed"])
     assert per_run.ngroups == 8 and (per_run["monitored"].sum() == 1).all()
@@ -135,8 +135,8 @@ def test_the_validation_table_is_its_run_files_statistics(validation_run):
 @needs_snakemake
 @pytest.mark.workflow
 def test_the_line_comparison_is_recomputed_from_the_table(validation_run):
-    table = io.read_table(validation_run / "validation.parquet", kind="validation")
-    lines = io.read_table(validation_run / "field_lines.parquet", kind="validation_lines")
+    table = io.read_table(validation_run / "validation.parquet", tables.VALIDATION)
+    lines = io.read_table(validation_run / "field_lines.parquet", tables.VALIDATION_LINES)
     assert set(lines["line"]) == {"line1", "line2", "line3"}
     for row in lines.itertuples(index=False):
         (v0, v1), ranges = TABLE4[row.line]

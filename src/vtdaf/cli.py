@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from vtdaf import tables
+
 EXIT_USAGE = 2
 
 #: The example at the end of each --help text.
@@ -34,8 +36,6 @@ EXAMPLES = {
 
 # Where the workflow (Snakefile) writes the tables ``vtdaf predict`` reads, within its results directory.
 # The library takes paths; the layout of results/ is known here and in the workflow rules only.
-FITTED_COEFFICIENTS = "tables/predictor_coefficients.parquet"
-TABLE7_TABLE = "tables/table7_management.parquet"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -73,13 +73,22 @@ def _config(args):
     return cfg, path
 
 
-def _say_config(cfg, path, args, log) -> None:
-    """The config, its overlays and the reading of the paper it is (vtdaf.model.params.reading_summary)."""
-    from vtdaf.model.params import reading_summary
+def _config_source(cfg, path, args) -> dict:
+    """The ``config`` entry of a command's JSON (:func:`vtdaf.model.params.config_source`)."""
+    from vtdaf.model.params import config_source
 
-    over = "".join(f" + {o}" for o in (args.configfile or ()))
-    print(f"vtdaf: config {path or '(built-in defaults)'}{over} [{cfg.config_hash()}]", file=log)
-    print(f"vtdaf: reading of the paper: {reading_summary(cfg)}", file=log)
+    return config_source(cfg, path, args.configfile or (), args.set or ())
+
+
+def _say_config(cfg, path, args, log=sys.stderr) -> dict:
+    """Say on ``log`` which config the command uses (the file, its overlays and overrides, its hash and the
+    reading of the paper it is); returns the ``config`` entry of the command's JSON.  Commands say it once
+    their input is checked, so that a bad option still gets a one-line message."""
+    source = _config_source(cfg, path, args)
+    over = "".join(f" + {o}" for o in source["overlays"]) + "".join(f" --set {s}" for s in source["set"])
+    print(f"vtdaf: config {path or '(built-in defaults)'}{over} [{source['hash']}]", file=log)
+    print(f"vtdaf: reading of the paper: {source['reading']}", file=log)
+    return source
 
 
 def _add_config_options(p) -> None:
@@ -211,10 +220,8 @@ def _say_notes(spec, log) -> None:
 
 
 def _cmd_scenario(args) -> int:
-    from vtdaf import io
+    from vtdaf import io, tables
     from vtdaf.model.params import check_physical, reading_summary
-    from vtdaf.model.daf import DAF_UNITS, PASSAGE_UNITS, TRAIN_DAF_UNITS
-    from vtdaf.model.prepared import peaks_units
     from vtdaf.model.scenario import (
         check_scenario,
         history_table,
@@ -235,7 +242,7 @@ def _cmd_scenario(args) -> int:
     v, lam, seed = check_scenario(args.speed, 0.0 if args.lam is None else args.lam, args.seed)
     cfg, path = _config(args)
     log = sys.stderr
-    _say_config(cfg, path, args, log)
+    source = _say_config(cfg, path, args, log)
     for c in check_physical(cfg):
         print(f"vtdaf: {c.level}: {c.key}: {c.message}", file=log)
     spec = None
@@ -290,30 +297,27 @@ def _cmd_scenario(args) -> int:
         if "completion" in scen:
             summary["completion"] = scen["completion"]
     summary["reading"] = reading_summary(cfg)
+    summary["config"] = source
     if args.out:
         out = Path(args.out)
-        hist, hist_units = history_table(res.run, v, lam, seed)
-        cars = model.train.n_cars
-        tables = [
-            (out / "runs" / f"{sid}.parquet", peaks_table(model, res.run, v, lam, seed), "peaks", peaks_units(cars)),
-            (out / "daf" / f"{sid}.parquet", res.daf, "daf", DAF_UNITS if cars == 1 else TRAIN_DAF_UNITS),
-            (out / "histories" / f"{sid}.parquet", hist, "history", hist_units),
-        ]
+        hist, _ = history_table(res.run, v, lam, seed)
+        # the workflow's folders (vtdaf.tables), one file per scenario
+        frames = [(tables.PEAKS, peaks_table(model, res.run, v, lam, seed)), (tables.DAF, res.daf),
+                  (tables.HISTORY, hist)]
         if res.passage is not None:  # a train: the passage statistic under each fastener
-            tables.append((out / "passage" / f"{sid}.parquet", res.passage, "passage", PASSAGE_UNITS))
+            frames.append((tables.PASSAGE, res.passage))
+        written = [(out / t.folder / f"{sid}.parquet", df, t) for t, df in frames]
         if spec is not None:  # the profile the car ran over: the record's part and what completion added
             import pandas as pd
-
-            from vtdaf.inspection.site import PROFILE_UNITS
 
             added = np.zeros_like(eta) if completion is None else completion.added_m
             x = cfg.irregularity.dx_m * np.arange(eta.size)
             prof = pd.DataFrame({"stretch": np.zeros(eta.size, dtype=np.int64),
                                  "realisation": np.zeros(eta.size, dtype=np.int64), "x_m": x,
                                  "record_x_m": from_m + x, "record_eta_m": record_eta, "added_m": added, "eta_m": eta})
-            tables.append((out / "profiles" / f"{sid}.parquet", prof, "site_profiles", PROFILE_UNITS))
-        for p, df, kind, units in tables:
-            io.write_table(df, p, kind=kind, units=units, config=cfg, scenario=scen)
+            written.append((out / "profiles" / f"{sid}.parquet", prof, tables.SITE_PROFILES))
+        for p, df, table in written:
+            io.write_table(df, p, table, config=cfg, scenario=scen)
             print(f"vtdaf: wrote {p}", file=log)
     if args.json:
         print(json.dumps(summary, sort_keys=False))
@@ -325,12 +329,13 @@ def _cmd_scenario(args) -> int:
 
 
 def _cmd_profile(args) -> int:
-    from vtdaf import io
+    from vtdaf import io, tables
     from vtdaf.inspection.line_profile import WINDOW_M, profile_report, report_tables
 
     _check_level(args)
     cfg, path = _config(args)
     log = sys.stderr
+    source = _config_source(cfg, path, args)
     spec = _record(args, cfg, args.file, fitted=True)
     _say_notes(spec, log)
     report = profile_report(spec, cfg, window_m=WINDOW_M if args.window_m is None else args.window_m,
@@ -340,16 +345,17 @@ def _cmd_profile(args) -> int:
     effective = _effective(args, spec, cfg, args.speed) if args.speed else []
     widened = _widened(spec, report)
     as_json = {**report.as_json(), "lam_ci_widened": list(widened[:2]), "lam_ci_method": widened[3],
-               "effective": [e.as_dict() for e in effective]}
+               "effective": [e.as_dict() for e in effective], "config": source}
     text = json.dumps(as_json, allow_nan=False) if args.json else None  # before any file is written
+    _say_config(cfg, path, args, log)
     if args.out:
         out = Path(args.out)
         stem = Path(spec.record.path).stem
         meta = {"record": spec.record.path, "band_m": list(spec.band_m), "filtered": spec.filtered,
                 "lam": report.whole.lam, "lam_ci": [report.whole.lam_low, report.whole.lam_high],
                 "shape_p_value": report.shape.p_value, "notes": report.notes}
-        for name, (cols, units) in report_tables(report).items():
-            p = io.write_columns(cols, out / f"{stem}_{name}.parquet", kind=f"record_{name}", units=units,
+        for name, (cols, _) in report_tables(report).items():
+            p = io.write_columns(cols, out / f"{stem}_{name}.parquet", tables.of_kind(f"record_{name}"),
                                  config=cfg, extra={"record": meta})
             print(f"vtdaf: wrote {p}", file=log)
         from vtdaf.figures.record import fig_record_profile
@@ -444,23 +450,26 @@ def _cmd_predict(args) -> int:
     p = check_p(args.p)
     lam_range = check_lam_range(*args.lam_range) if args.lam_range else None
     lam = check_lam(args.lam) if args.lam is not None else None
-    coef = load_coefficients(args.coefficients, Path(args.results) / FITTED_COEFFICIENTS)
+    coef = load_coefficients(args.coefficients, tables.PREDICTOR_COEFFICIENTS.under(args.results))
     cfg, path = _config(args)
+    source = _config_source(cfg, path, args)
     if args.profile is not None:
-        return _predict_profile(args, speeds, p, coef, cfg, path)
+        return _predict_profile(args, speeds, p, coef, cfg, path, source)
     management = None
     if args.management:
         from vtdaf.inspection.management import lambda_of_management_value
 
         name, value = _parse_management(args.management)
-        management = lambda_of_management_value(name, value, cfg, Path(args.results) / TABLE7_TABLE)
+        management = lambda_of_management_value(name, value, cfg, tables.TABLE7_MANAGEMENT.under(args.results))
         lam = management.lam
     critical = track_critical_speed(cfg)
     answer = design_daf(speeds, p, coef, lam=lam, lam_range=lam_range, critical=critical)
+    _say_config(cfg, path, args)
     for w in answer.warnings:
         print(f"vtdaf: warning: {w}", file=sys.stderr)
     for rec in answer.records:
         rec["reading"] = reading_summary(cfg)
+        rec["config"] = source
         if management is not None:
             rec["management"] = management.as_dict()
     if args.json:
@@ -482,7 +491,7 @@ def _cmd_predict(args) -> int:
     return 0
 
 
-def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
+def _predict_profile(args, speeds, p, coef, cfg, path, source) -> int:
     """``vtdaf predict --profile``: φ at the record's λ and at both ends of its interval, per speed: λ for the
     DAF at that speed (default) or the whole band's, the other printed beside it."""
     from vtdaf.inspection.design import design_at_lambda
@@ -518,10 +527,11 @@ def _predict_profile(args, speeds, p, coef, cfg, path) -> int:
                    lam_whole_ci_widened=[whole_lo, whole_hi], lam_whole_ci_method=whole_method,
                    phi_whole=whole.phi,
                    record=spec.record.path, band_m=list(spec.band_m), extrapolated=bool(hi > LAM_FITTED_MAX),
-                   reading=reading_summary(cfg))
+                   reading=reading_summary(cfg), config=source)
         if effective:
             rec["effective"] = effective[i].as_dict()
         records.append(rec)
+    _say_config(cfg, path, args)
     for w in warnings:
         print(f"vtdaf: warning: {w}", file=sys.stderr)
     for rec in records:
@@ -574,7 +584,7 @@ def _cmd_calibrate(args) -> int:
         raise ValueError(f"--seed-sets must be >= 0, got {args.seed_sets}")
     make_cfg, cfg, path = calibration_config(args)
     log = sys.stderr
-    _say_config(cfg, path, args, log)
+    source = _say_config(cfg, path, args, log)
     free = [parse_free(text, make_cfg) for text in args.free or []]
     if not free:
         raise ValueError("nothing to calibrate: give at least one --free SECTION.KEY=LOW:HIGH")
@@ -592,7 +602,7 @@ def _cmd_calibrate(args) -> int:
         io.atomic_write(args.out, lambda tmp: Path(tmp).write_text(text))
         print(f"vtdaf: wrote {args.out} (put it over the config with --configfile {args.out})", file=log)
     if args.json:
-        print(json.dumps({**result.as_json(), "targets": str(args.targets), "targets_hash": digest},
+        print(json.dumps({**result.as_json(), "targets": str(args.targets), "targets_hash": digest, "config": source},
                          allow_nan=False))
         return 0
     print(f"# {len(targets)} targets ({args.targets}, sha256 {digest}), seeds {result.seeds}; "
@@ -705,7 +715,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="non-exceedance probability of the DAF, in (0, 1) (default 0.95)")
     d.add_argument("--coefficients", default=None, metavar="paper|FILE",
                    help="'paper' for the paper's printed coefficients, or a coefficients file (.parquet of the "
-                        "workflow, or .json); default: the workflow's fit, results/tables/predictor_coefficients.parquet")
+                        "workflow, or .json); default: the workflow's fit, " + tables.PREDICTOR_COEFFICIENTS.under())
     d.add_argument("--results", default="results", help="the workflow's results directory (default: results)")
     d.add_argument("--lambda-reading", choices=("effective", "whole"), default="effective",
                    help="with --profile: the record's lambda for the DAF at each speed (effective, the default) "

@@ -21,6 +21,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vtdaf import __version__
+from vtdaf.tables import TABLES, Table
 
 if TYPE_CHECKING:  # pandas is imported where a table is read or written as a DataFrame, not by the lean jobs
     import pandas as pd
@@ -62,33 +63,37 @@ def atomic_write(path: str | Path, write) -> Path:
     return path
 
 
-def write_table(df: pd.DataFrame, path: str | Path, *, kind: str, units: dict[str, str],
-                config=None, config_hash: str = "", scenario: dict | None = None, extra: dict | None = None) -> Path:
-    """Write ``df`` to ``path`` atomically, with file metadata and a unit for every column.
+def write_table(df: pd.DataFrame, path: str | Path, table: Table, *, config=None, config_hash: str = "",
+                scenario: dict | None = None, extra: dict | None = None) -> Path:
+    """Write ``df`` to ``path`` atomically as a ``table`` (:mod:`vtdaf.tables`), with file metadata and the
+    declared unit of every column (a column the table does not declare raises :class:`TableError`).
 
     ``config`` (a :class:`vtdaf.model.params.ModelConfig`) puts the resolved model values (``config``) and their
     hash (``config_hash``) into the metadata; without it only ``config_hash`` is written, if given.
     """
     if config is not None:
         config_hash = config.config_hash()
-    missing = [c for c in df.columns if c not in units]
-    if missing:
-        raise TableError(f"{kind}: no unit given for column(s) {', '.join(map(str, missing))}")
-    return _write_arrow(pa.Table.from_pandas(df, preserve_index=False), path, kind=kind, units=units,
+    units = _units(table, df.columns)
+    return _write_arrow(pa.Table.from_pandas(df, preserve_index=False), path, kind=table.kind, units=units,
                         config_hash=config_hash, config=config, scenario=scenario, extra=extra)
 
 
-def write_columns(columns: dict, path: str | Path, *, kind: str, units: dict[str, str], config=None,
-                  config_hash: str = "", scenario: dict | None = None, extra: dict | None = None) -> Path:
+def _units(table: Table, names) -> dict[str, str]:
+    try:
+        return table.units_for(names)
+    except KeyError as exc:
+        raise TableError(exc.args[0]) from None
+
+
+def write_columns(columns: dict, path: str | Path, table: Table, *, config=None, config_hash: str = "",
+                  scenario: dict | None = None, extra: dict | None = None) -> Path:
     """:func:`write_table` for a table given as ``{name: numpy array}`` (in column order), without pandas: the
     same bytes as ``write_table(pd.DataFrame(columns), ...)``, for the jobs that do not import pandas."""
     if config is not None:
         config_hash = config.config_hash()
-    missing = [c for c in columns if c not in units]
-    if missing:
-        raise TableError(f"{kind}: no unit given for column(s) {', '.join(map(str, missing))}")
-    table = pa.Table.from_arrays([_arrow_array(np.asarray(a)) for a in columns.values()], names=list(columns))
-    return _write_arrow(table, path, kind=kind, units=units, config_hash=config_hash, config=config,
+    units = _units(table, columns)
+    arrow = pa.Table.from_arrays([_arrow_array(np.asarray(a)) for a in columns.values()], names=list(columns))
+    return _write_arrow(arrow, path, kind=table.kind, units=units, config_hash=config_hash, config=config,
                         scenario=scenario, extra=extra)
 
 
@@ -168,28 +173,28 @@ def read_units(path: str | Path) -> dict[str, str]:
     return {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in schema}
 
 
-def read_table(path: str | Path, kind: str | None = None) -> pd.DataFrame:
-    """Read a vtdaf table; with ``kind``, check that the file is of that kind."""
+def read_table(path: str | Path, table: Table | None = None) -> pd.DataFrame:
+    """Read a vtdaf table; with ``table`` (:mod:`vtdaf.tables`), check that the file is of its kind."""
     import pandas as pd
 
-    _check_kind(path, kind)
+    _check_kind(path, table)
     return pd.read_parquet(path)
 
 
-def read_columns(path: str | Path, columns: list[str], kind: str | None = None) -> list:
-    """The named columns of a vtdaf table as (writable) numpy arrays, without pandas; with ``kind``, check that
-    the file is of that kind."""
-    _check_kind(path, kind)
+def read_columns(path: str | Path, columns: list[str], table: Table | None = None) -> list:
+    """The named columns of a vtdaf table as (writable) numpy arrays, without pandas; with ``table``
+    (:mod:`vtdaf.tables`), check that the file is of its kind."""
+    _check_kind(path, table)
     with pq.ParquetFile(path) as f:
         table = f.read(columns=columns, use_pandas_metadata=False)
     # copies, not pyarrow's read-only views: numba would compile a kernel of its own for read-only arrays
     return [_numpy_column(table.column(c), c, path) for c in columns]
 
 
-def _check_kind(path, kind: str | None) -> None:
+def _check_kind(path, table: Table | None) -> None:
     meta = read_metadata(path)
-    if kind is not None and meta.get("kind") != kind:
-        raise TableError(f"{path}: expected a {kind!r} table, found {meta.get('kind')!r}")
+    if table is not None and meta.get("kind") != table.kind:
+        raise TableError(f"{path}: expected a {table.kind!r} table, found {meta.get('kind')!r}")
 
 
 def describe_table(path: str | Path, n_rows: int = 5) -> str:
@@ -199,8 +204,13 @@ def describe_table(path: str | Path, n_rows: int = 5) -> str:
     meta = read_metadata(path)
     units = read_units(path)
     df = pd.read_parquet(path)
+    declared = TABLES.get(meta.get("kind"))
     lines = [f"{path}", f"  kind: {meta.get('kind')}   rows: {len(df)}   schema v{meta.get('schema_version')}"
              f"   vtdaf {meta.get('package_version')}   config {meta.get('config_hash')}"]
+    if declared is not None:
+        lines.append(f"  {declared.doc}")
+        if declared.keys:
+            lines.append(f"  keys: {', '.join(declared.keys)}")
     if meta.get("scenario"):
         lines.append("  scenario: " + ", ".join(f"{k}={v}" for k, v in meta["scenario"].items()))
     for k, v in meta.items():
@@ -212,7 +222,8 @@ def describe_table(path: str | Path, n_rows: int = 5) -> str:
             lines.append(f"    {sec}: " + ", ".join(f"{k}={json.dumps(x)}" for k, x in vals.items()))
     lines.append("  columns:")
     for c in df.columns:
-        lines.append(f"    {c:<28} {str(df[c].dtype):<10} [{units.get(c, '')}]")
+        undeclared = "" if declared is None or declared.unit_of(c) is not None else "   (not declared)"
+        lines.append(f"    {c:<28} {str(df[c].dtype):<10} [{units.get(c, '')}]{undeclared}")
     with pd.option_context("display.width", 160, "display.max_columns", 12):
         lines.append(df.head(n_rows).to_string(index=False))
     return "\n".join(lines)

@@ -6,7 +6,7 @@ cfg = ws.start_script(snakemake)
 import sys
 from pathlib import Path
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.calibration import fit, predictions, targets as tg
 from vtdaf.model.simulate import build_model
 
@@ -31,10 +31,10 @@ io.atomic_write(snakemake.output.overlay, lambda tmp: Path(tmp).write_text(text)
 residuals, r_units, estimates, e_units = ws.calibration_tables(result, targets, base, path)
 calibrated = make_cfg(result.estimates)
 extra = {"calibration": ws.calibration_metadata(result, cal, digest, calibrated.config_hash())}
-io.write_table(residuals, snakemake.output.residuals, kind="calibration_residuals", units=r_units, config=cfg,
+io.write_table(residuals, snakemake.output.residuals, tables.CALIBRATION_RESIDUALS, config=cfg,
                extra=extra)
 io.write_csv(residuals, snakemake.output.residuals_csv)
-io.write_table(estimates, snakemake.output.estimates, kind="calibration_estimates", units=e_units, config=cfg,
+io.write_table(estimates, snakemake.output.estimates, tables.CALIBRATION_ESTIMATES, config=cfg,
                extra=extra)
 print(f"vtdaf: chi2 = {result.chi2:.6g} on {result.dof} degrees of freedom; {result.evaluations} evaluations, "
       f"{result.runs} passages, {result.wall_s:.0f} s ({result.converged}); "

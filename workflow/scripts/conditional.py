@@ -2,10 +2,10 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.stats import comparison
 from vtdaf.stats import predictor as pr
 
-coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, tables.PREDICTOR_COEFFICIENTS))
 df, units = comparison.conditional_table(coef, v=float(snakemake.params.v_kmh))
-io.write_table(df, snakemake.output.table, kind="fig13_conditional", units=units, config=cfg)
+io.write_table(df, snakemake.output.table, tables.FIG13_CONDITIONAL, config=cfg)

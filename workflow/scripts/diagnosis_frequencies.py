@@ -4,12 +4,12 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf.model import diagnosis as dg
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.model.simulate import build_model
 
 transfer, frequencies, info = dg.frequency_tables(build_model(cfg), speeds_kmh=snakemake.params.speeds)
 meta = dict(config=cfg, scenario=ws.scenario_meta(lam=dg.DIAGNOSIS_LAM, seed=dg.DIAGNOSIS_SEED),
             extra={"transfer_at": info})
-io.write_table(transfer, snakemake.output.transfer, kind="diagnosis_transfer", units=dg.TRANSFER_UNITS, **meta)
-io.write_table(frequencies, snakemake.output.frequencies, kind="diagnosis_frequencies", units=dg.FREQUENCY_UNITS,
+io.write_table(transfer, snakemake.output.transfer, tables.DIAGNOSIS_TRANSFER, **meta)
+io.write_table(frequencies, snakemake.output.frequencies, tables.DIAGNOSIS_FREQUENCIES,
                **meta)

@@ -4,9 +4,9 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf.model import diagnosis as dg
-from vtdaf import io
+from vtdaf import io, tables
 
-spectra = dg.spectra_table(io.read_table(p, kind="history") for p in snakemake.input.histories)
+spectra = dg.spectra_table(io.read_table(p, tables.HISTORY) for p in snakemake.input.histories)
 info = io.read_metadata(snakemake.input.transfer)["transfer_at"]
-io.write_table(spectra, snakemake.output.spectra, kind="diagnosis_spectra", units=dg.SPECTRA_UNITS, config=cfg,
+io.write_table(spectra, snakemake.output.spectra, tables.DIAGNOSIS_SPECTRA, config=cfg,
                scenario=ws.scenario_meta(lam=dg.DIAGNOSIS_LAM, seed=dg.DIAGNOSIS_SEED), extra={"transfer_at": info})

@@ -9,16 +9,16 @@ cfg = ws.start_script(snakemake)
 import sys
 import time
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.model import prepared
 
 t0 = time.perf_counter()
 v, lam, seed = ws.wildcards_scenario(snakemake.wildcards)
 prep = prepared.load(snakemake.input.model, cfg)
-x, eta = io.read_columns(snakemake.input.profile, ["x_m", "eta_m"], kind="irregularity_profile")
+x, eta = io.read_columns(snakemake.input.profile, ["x_m", "eta_m"], tables.IRREGULARITY_PROFILE)
 peaks, history, history_units = ws.scenario_run(v, lam, seed, x, eta, cfg, prepared=prep)
 meta = dict(config=cfg, scenario=ws.scenario_meta(v, lam, seed))
-io.write_columns(peaks, snakemake.output.peaks, kind="peaks", units=prepared.PEAKS_UNITS, **meta)
+io.write_columns(peaks, snakemake.output.peaks, tables.PEAKS, **meta)
 if hasattr(snakemake.output, "history"):
-    io.write_columns(history, snakemake.output.history, kind="history", units=history_units, **meta)
+    io.write_columns(history, snakemake.output.history, tables.HISTORY, **meta)
 print(f"{ws.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)

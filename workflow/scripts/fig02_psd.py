@@ -4,10 +4,10 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 import numpy as np
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.reproduction import fig2_psd
 
-tables = [io.read_table(p, kind="irregularity_psd") for p in snakemake.input.psd]
+tables = [io.read_table(p, tables.IRREGULARITY_PSD) for p in snakemake.input.psd]
 mm2 = 1e6  # m^2/(1/m) -> mm^2/(1/m)
 targets = {float(t["lam"].iloc[0]): t["target_psd_m2_m"].to_numpy() * mm2 for t in tables}
 sample = next(t for t in tables if np.isclose(t["lam"].iloc[0], snakemake.params.sample_lam))

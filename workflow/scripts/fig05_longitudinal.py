@@ -7,7 +7,7 @@ when it read DataFrames and evaluated all 17600 positions at once."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.reproduction import fig5_longitudinal
 from vtdaf.model.analytical import laminated_beam_stress
 from vtdaf.model.simulate import build_model, static_passage_kPa
@@ -15,8 +15,8 @@ from vtdaf.model.track import laminated_track_properties
 
 fastener = ws.monitored_fasteners(io.column_names(snakemake.input.history))[0]
 x_car, stress_Pa, v_kmh = io.read_columns(snakemake.input.history,
-                                          ["x_car_m", f"f{fastener}_subgrade_stress_Pa", "v_kmh"], kind="history")
-peak_fastener, peak_x = io.read_columns(snakemake.input.peaks, ["fastener", "x_m"], kind="peaks")
+                                          ["x_car_m", f"f{fastener}_subgrade_stress_Pa", "v_kmh"], tables.HISTORY)
+peak_fastener, peak_x = io.read_columns(snakemake.input.peaks, ["fastener", "x_m"], tables.PEAKS)
 x_f = float(peak_x[peak_fastener == fastener][0])
 model = build_model(cfg)
 static = static_passage_kPa(model, fastener, x_car)

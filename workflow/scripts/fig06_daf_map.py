@@ -2,7 +2,7 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.reproduction import fig6_daf_map
 
-fig6_daf_map(io.read_table(snakemake.input.daf, kind="daf"), ws.figure_paths(snakemake))
+fig6_daf_map(io.read_table(snakemake.input.daf, tables.DAF), ws.figure_paths(snakemake))

@@ -2,10 +2,10 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.reproduction import fig11_indices_speed
 from vtdaf.stats import predictor as pr
 
-coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
-fig11_indices_speed(io.read_table(snakemake.input.indices, kind="normalisation_indices"), coef,
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, tables.PREDICTOR_COEFFICIENTS))
+fig11_indices_speed(io.read_table(snakemake.input.indices, tables.NORMALISATION_INDICES), coef,
                             ws.figure_paths(snakemake))

@@ -3,12 +3,12 @@ Eq. 21/22 curves."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.reproduction import fig12_lambda
 from vtdaf.stats import predictor as pr
 from vtdaf.stats import study
 
-grid = study.parameter_grid(io.read_table(snakemake.input.fits, kind="fits"))
-coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
-fig12_lambda(grid, io.read_table(snakemake.input.indices, kind="normalisation_indices"), coef,
-                     ws.figure_paths(snakemake), band=io.read_table(snakemake.input.scatter, kind="scatter"))
+grid = study.parameter_grid(io.read_table(snakemake.input.fits, tables.FITS))
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, tables.PREDICTOR_COEFFICIENTS))
+fig12_lambda(grid, io.read_table(snakemake.input.indices, tables.NORMALISATION_INDICES), coef,
+                     ws.figure_paths(snakemake), band=io.read_table(snakemake.input.scatter, tables.SCATTER))

@@ -2,9 +2,9 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.reproduction import fig13_cdfs
 from vtdaf.stats import predictor as pr
 
-coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, tables.PREDICTOR_COEFFICIENTS))
 fig13_cdfs(coef, float(snakemake.params.v_kmh), ws.figure_paths(snakemake))

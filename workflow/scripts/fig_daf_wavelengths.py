@@ -2,8 +2,8 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.diagnosis import fig_daf_wavelengths
 
-fig_daf_wavelengths(io.read_table(snakemake.input.table, kind="daf_wavelength_weights"),
+fig_daf_wavelengths(io.read_table(snakemake.input.table, tables.DAF_WAVELENGTH_WEIGHTS),
                             ws.figure_paths(snakemake))

@@ -3,10 +3,10 @@ and λ along it."""
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.site import fig_site
 
-fig_site(io.read_table(snakemake.input.summary, kind="site_summary"),
-                 io.read_table(snakemake.input.stretches, kind="site_stretches"), ws.figure_paths(snakemake),
+fig_site(io.read_table(snakemake.input.summary, tables.SITE_SUMMARY),
+                 io.read_table(snakemake.input.stretches, tables.SITE_STRETCHES), ws.figure_paths(snakemake),
                  record=snakemake.wildcards.record,
                  coefficients=io.read_metadata(snakemake.input.summary)["site"]["coefficients_source"])

@@ -2,7 +2,7 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.validation import fig_validation
 
-fig_validation(io.read_table(snakemake.input.table, kind="validation"), ws.figure_paths(snakemake))
+fig_validation(io.read_table(snakemake.input.table, tables.VALIDATION), ws.figure_paths(snakemake))

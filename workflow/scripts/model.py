@@ -7,7 +7,7 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 import sys
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.model import prepared
 from vtdaf.model.simulate import build_model
 
@@ -15,7 +15,7 @@ prep = build_model(cfg).prepared()
 warm_s = prepared.warm_up(prep)
 prepared.save(prep, snakemake.output.model)
 io.write_columns(prepared.time_step_columns(prep, snakemake.params.speeds), snakemake.output.time_steps,
-                 kind="time_steps", units=prepared.TIME_STEP_UNITS, config=cfg)
+                 tables.TIME_STEPS, config=cfg)
 lim = prep.stability
 print(f"prepared model {cfg.config_hash()}: stable step {lim.dt_max_s:.4g} s ({lim.governing}, "
       f"{lim.omega_max_rad_s / 6.283185307179586:.0f} Hz); kernel compiled or loaded in {warm_s:.1f} s",

@@ -2,11 +2,11 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.stats import comparison
 from vtdaf.stats import predictor as pr
 
-coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
-dafs = [io.read_table(p, kind="daf") for p in snakemake.input.dafs]
-df, units = comparison.prediction_table(io.read_table(snakemake.input.fits, kind="fits"), coef, dafs)
-io.write_table(df, snakemake.output.table, kind="table9_predictions", units=units, config=cfg)
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, tables.PREDICTOR_COEFFICIENTS))
+dafs = [io.read_table(p, tables.DAF) for p in snakemake.input.dafs]
+df, units = comparison.prediction_table(io.read_table(snakemake.input.fits, tables.FITS), coef, dafs)
+io.write_table(df, snakemake.output.table, tables.TABLE9_PREDICTIONS, config=cfg)

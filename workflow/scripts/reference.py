@@ -2,8 +2,7 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.model.simulate import build_model
 
-io.write_table(ws.reference_table(build_model(cfg)), snakemake.output.table, kind="reference",
-               units=ws.REFERENCE_UNITS, config=cfg, extra={"method": "quasi_static"})
+io.write_table(ws.reference_table(build_model(cfg)), snakemake.output.table, tables.REFERENCE, config=cfg, extra={"method": "quasi_static"})

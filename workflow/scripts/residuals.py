@@ -2,10 +2,10 @@
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.stats import comparison
 from vtdaf.stats import predictor as pr
 
-coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
-df, units = comparison.residual_table(io.read_table(snakemake.input.fits, kind="fits"), coef)
-io.write_table(df, snakemake.output.table, kind="table8_residuals", units=units, config=cfg)
+coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, tables.PREDICTOR_COEFFICIENTS))
+df, units = comparison.residual_table(io.read_table(snakemake.input.fits, tables.FITS), coef)
+io.write_table(df, snakemake.output.table, tables.TABLE8_RESIDUALS, config=cfg)

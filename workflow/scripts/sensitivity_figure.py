@@ -2,7 +2,7 @@
 from vtdaf import workflow_support as ws
 
 ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.figures.sensitivity import fig_sensitivity
 
-fig_sensitivity(io.read_table(snakemake.input.summary, kind="sensitivity_summary"), ws.figure_paths(snakemake))
+fig_sensitivity(io.read_table(snakemake.input.summary, tables.SENSITIVITY_SUMMARY), ws.figure_paths(snakemake))

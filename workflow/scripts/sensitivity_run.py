@@ -6,7 +6,7 @@ base = ws.start_script(snakemake)
 import sys
 import time
 
-from vtdaf import io
+from vtdaf import io, tables
 
 from vtdaf.stats import sensitivity
 
@@ -30,6 +30,5 @@ for v in snakemake.params.speeds:
     fit, _ = study.fit_scenario(res.daf)
     rows.append(sensitivity.run_row(fit.iloc[0], variant, snakemake.params.description))
     print(f"{variant} {ws.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
-io.write_table(sensitivity.run_table(rows), snakemake.output.table, kind="sensitivity_run",
-               units=sensitivity.RUN_UNITS, config=cfg,
+io.write_table(sensitivity.run_table(rows), snakemake.output.table, tables.SENSITIVITY_RUN, config=cfg,
                scenario=ws.scenario_meta(lam=lam, seed=seed), extra={"variant": variant})

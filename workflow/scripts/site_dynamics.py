@@ -7,19 +7,18 @@ cfg = ws.start_script(snakemake)
 import sys
 import time
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.inspection import site
 from vtdaf.model import prepared
-from vtdaf.model.daf import DAF_UNITS
 from vtdaf.stats.scenario_fit import RECORD_SEED
 
 t0 = time.perf_counter()
 wc = snakemake.wildcards
 v = float(wc.v) if hasattr(wc, "v") else float(cfg.daf.reference_speed_kmh)
 k, r = site.profile_ids(wc.profile)
-sid, rid, eta = io.read_columns(snakemake.input.profiles, ["stretch", "realisation", "eta_m"], kind="site_profiles")
+sid, rid, eta = io.read_columns(snakemake.input.profiles, ["stretch", "realisation", "eta_m"], tables.SITE_PROFILES)
 eta = eta[(sid == k) & (rid == r)]
-ids, lams, froms = io.read_columns(snakemake.input.stretches, ["stretch", "lam", "from_m"], kind="site_stretches")
+ids, lams, froms = io.read_columns(snakemake.input.stretches, ["stretch", "lam", "from_m"], tables.SITE_STRETCHES)
 lam, from_m = float(lams[ids == k][0]), float(froms[ids == k][0])
 label = f"{wc.record}/{wc.profile}_v{ws.number_name(v)}"
 run, daf_fasteners = site.run_stretch(v, eta, cfg, prepared=prepared.load(snakemake.input.model, cfg), label=label)
@@ -27,11 +26,11 @@ peaks = prepared.peaks_columns(run, daf_fasteners, v, lam, RECORD_SEED)
 where = {"record": wc.record, "record_path": snakemake.params.entry["path"], "stretch": k, "realisation": r,
          "profile": wc.profile, "from_m": from_m}
 meta = dict(config=cfg, scenario=ws.scenario_meta(v, lam, RECORD_SEED), extra={"site": where})
-io.write_columns(peaks, snakemake.output.peaks, kind="peaks", units=prepared.PEAKS_UNITS, **meta)
+io.write_columns(peaks, snakemake.output.peaks, tables.PEAKS, **meta)
 if hasattr(snakemake.output, "daf"):
     ref = dict(zip(("fastener", "peak_front_Pa", "peak_rear_Pa"),
                    io.read_columns(snakemake.input.reference, ["fastener", "peak_front_Pa", "peak_rear_Pa"])))
     daf = site.daf_sample(peaks, ref, v, lam, sigma0=cfg.daf.sigma0)
-    io.write_table(daf, snakemake.output.daf, kind="daf", units=DAF_UNITS, config=cfg,
+    io.write_table(daf, snakemake.output.daf, tables.DAF, config=cfg,
                    scenario=meta["scenario"], extra={"reference": cfg.daf.reference, "site": where})
 print(f"{label}: {time.perf_counter() - t0:.1f} s ({run.wall_s:.2f} s of time stepping)", file=sys.stderr)

@@ -7,7 +7,7 @@ cfg = ws.start_script(snakemake)
 import dataclasses
 import sys
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.inspection import site
 from vtdaf.inspection.short_waves import ShortWaves
 
@@ -32,13 +32,13 @@ extra = {"site": {"record": record, "record_path": entry["path"], "record_from_m
                   "record_to_m": float(rec.x_m[-1]), "record_dx_m": rec.dx_m, "filtered": spec.filtered,
                   "recording_filter": spec.recording_filter, "band_m": list(spec.band_m), "notes": list(rec.notes),
                   "short_waves": snakemake.params.short_waves}}
-io.write_columns(stretches, snakemake.output.stretches, kind="site_stretches", units=site.STRETCH_UNITS,
+io.write_columns(stretches, snakemake.output.stretches, tables.SITE_STRETCHES,
                  config=cfg, extra=extra)
-io.write_columns(profiles, snakemake.output.profiles, kind="site_profiles", units=site.PROFILE_UNITS,
+io.write_columns(profiles, snakemake.output.profiles, tables.SITE_PROFILES,
                  config=cfg, extra=extra)
-io.write_columns(runs, snakemake.output.realisations, kind="site_realisations", units=site.REALISATION_UNITS,
+io.write_columns(runs, snakemake.output.realisations, tables.SITE_REALISATIONS,
                  config=cfg, extra=extra)
-io.write_columns(effective, snakemake.output.effective, kind="site_effective", units=site.EFFECTIVE_UNITS,
+io.write_columns(effective, snakemake.output.effective, tables.SITE_EFFECTIVE,
                  config=cfg, extra=extra)
 print(f"{record}: {rec.length_m:g} m every {rec.dx_m:g} m, band {spec.band_m[0]:g}-{spec.band_m[1]:g} m"
       f"{' (filtered)' if spec.filtered else ''}; {stretches['stretch'].size} stretches of {length:g} m, λ "

@@ -4,7 +4,7 @@ interval (vtdaf.inspection.site.comparison); and the spread over the realisation
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.inspection import design, site
 
 choice = snakemake.params.coefficients
@@ -15,14 +15,14 @@ elif choice == "fitted":
     coef = design.load_coefficients(None, fitted=files[0])
 else:
     coef = design.load_coefficients(files[0])
-table, units = site.comparison(io.read_table(snakemake.input.stretches, kind="site_stretches"),
-                               io.read_table(snakemake.input.fits, kind="site_fits"), snakemake.params.p, coef,
-                               effective=io.read_table(snakemake.input.effective, kind="site_effective"))
+table, units = site.comparison(io.read_table(snakemake.input.stretches, tables.SITE_STRETCHES),
+                               io.read_table(snakemake.input.fits, tables.SITE_FITS), snakemake.params.p, coef,
+                               effective=io.read_table(snakemake.input.effective, tables.SITE_EFFECTIVE))
 spread, spread_units = site.spread(table)
 # the coefficients named as configured, not by the resolved path
 extra = {"site": {"record": snakemake.wildcards.record, "p": float(snakemake.params.p), "coefficients": choice,
                   "coefficients_source": coef.source if choice in ws.SITE_COEFFICIENTS else choice}}
-io.write_table(table, snakemake.output.table, kind="site_summary", units=units, config=cfg, extra=extra)
+io.write_table(table, snakemake.output.table, tables.SITE_SUMMARY, config=cfg, extra=extra)
 io.write_csv(table, snakemake.output.csv)
-io.write_table(spread, snakemake.output.spread, kind="site_spread", units=spread_units, config=cfg, extra=extra)
+io.write_table(spread, snakemake.output.spread, tables.SITE_SPREAD, config=cfg, extra=extra)
 io.write_csv(spread, snakemake.output.spread_csv)

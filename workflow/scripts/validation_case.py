@@ -6,7 +6,7 @@ cfg = ws.start_script(snakemake)
 import sys
 import time
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.model.simulate import build_model
 from vtdaf.stats import field_validation as fv
 
@@ -20,8 +20,8 @@ peaks, stats = fv.run_case(model, wc.vehicle, float(wc.v), samples, instrument, 
                            log=sys.stderr)
 extra = {"validation": {"vehicle": wc.vehicle, "cars": int(wc.cars), "instrument": instrument.name,
                         "track_n_slabs": case.track.n_slabs, "start_offset_m": case.solver.start_offset_m}}
-io.write_table(peaks, snakemake.output.peaks, kind="validation_peaks", units=fv.PEAKS_UNITS, config=case,
+io.write_table(peaks, snakemake.output.peaks, tables.VALIDATION_PEAKS, config=case,
                scenario=ws.scenario_meta(float(wc.v)), extra=extra)
-io.write_table(stats, snakemake.output.stats, kind="validation_case", units=fv.VALIDATION_UNITS, config=case,
+io.write_table(stats, snakemake.output.stats, tables.VALIDATION_CASE, config=case,
                scenario=ws.scenario_meta(float(wc.v)), extra=extra)
 print(f"{wc.vehicle} x{wc.cars} v={wc.v} km/h: {len(samples)} runs in {time.perf_counter() - t0:.1f} s", file=sys.stderr)

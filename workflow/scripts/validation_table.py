@@ -5,12 +5,12 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 import pandas as pd
 
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.stats import field_validation as fv
 
-table = pd.concat([io.read_table(p, kind="validation_case") for p in snakemake.input.stats], ignore_index=True)
+table = pd.concat([io.read_table(p, tables.VALIDATION_CASE) for p in snakemake.input.stats], ignore_index=True)
 lines = fv.line_comparison(table)
-io.write_table(table, snakemake.output.table, kind="validation", units=fv.VALIDATION_UNITS, config=cfg)
+io.write_table(table, snakemake.output.table, tables.VALIDATION, config=cfg)
 io.write_csv(table, snakemake.output.csv)
-io.write_table(lines, snakemake.output.lines, kind="validation_lines", units=fv.LINES_UNITS, config=cfg)
+io.write_table(lines, snakemake.output.lines, tables.VALIDATION_LINES, config=cfg)
 io.write_csv(lines, snakemake.output.lines_csv)

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vtdaf import tables
 from vtdaf.stats import predictor as pr
 from vtdaf.model.critical_speed import WARNING_FRACTION, TrackCriticalSpeed
 
@@ -62,7 +63,7 @@ def load_coefficients(choice: str | None, fitted: str | Path | None = None) -> C
         from vtdaf.io import TableError, read_table
 
         try:
-            values = pr.PredictorCoefficients.from_table(read_table(path, kind="predictor_coefficients"))
+            values = pr.PredictorCoefficients.from_table(read_table(path, tables.PREDICTOR_COEFFICIENTS))
         except (TableError, KeyError, OSError) as exc:
             raise ValueError(f"--coefficients: {path} is not a predictor coefficients table: {exc}") from None
     label = "fitted by this workflow" if choice is None else "from file"

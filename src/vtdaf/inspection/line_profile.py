@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vtdaf import paper
+from vtdaf import paper, tables
 from vtdaf.inspection import lambda_fit as lf
 from vtdaf.inspection import track_quality as tq
 from vtdaf.inspection.records import Record, band_limit, band_limit_gain
@@ -329,31 +329,19 @@ def stretch_for_model(z_m: np.ndarray, x_m: np.ndarray, dx_record_m: float, from
 
 # --- the report as tables -------------------------------------------------------------------------------
 
-_PSD_UNIT = "m^2/(1/m)"
-_ESTIMATE_UNITS = {"wavelength_min_m": "m", "wavelength_max_m": "m", "lam": "-", "lam_low": "-", "lam_high": "-",
-                   "scale": "-", "scale_low": "-", "scale_high": "-", "n_ordinates": "-", "n_effective": "-",
-                   "confidence": "-"}
-
-
 def report_tables(report: ProfileReport) -> dict[str, tuple[dict[str, np.ndarray], dict[str, str]]]:
     """The report's tables by name, each ``(columns, units)``: ``windows`` (λ along the line), ``bands`` (the
     whole band first, then the octaves; ``band`` says which), ``psd`` (the record's Welch PSD beside the
     mean and fitted spectra), ``per_km`` (the largest Table 7 measures per stretch) and ``classes`` (the
     rows of Table 7 the line meets)."""
-    windows_units = {"start_m": "m", "end_m": "m", "centre_m": "m", "lam": "-", "lam_low": "-", "lam_high": "-",
-                     "n_ordinates": "-"}
     ests = [report.whole] + list(report.bands)
     bands = {"band": np.array(["whole"] + ["octave"] * len(report.bands))}
-    for k in _ESTIMATE_UNITS:
+    for k in list(tables.RECORD_BANDS.columns)[1:]:
         bands[k] = np.array([getattr(e, k) for e in ests])
-    psd_units = {"f_per_m": "1/m", "wavelength_m": "m"} | {k: _PSD_UNIT for k in report.psd if k.endswith("_psd_m2_m")}
-    per_units = {k: ("m" if k.endswith("_m") else "mm") for k in report.per_length}
-    class_units = {"measure": "-", "method": "-", "level": "-", "value_mm": "mm", "stretches": "-",
-                   "stretches_meeting": "-", "meets": "-", "worst_mm": "mm", "lam_paper": "-"}
-    classes = {k: np.array([row[k] for row in report.classes]) for k in class_units}
-    return {"windows": (report.windows, windows_units), "bands": (bands, {"band": "-"} | _ESTIMATE_UNITS),
-            "psd": (report.psd, psd_units), "per_km": (report.per_length, per_units),
-            "classes": (classes, class_units)}
+    classes = {k: np.array([row[k] for row in report.classes]) for k in tables.RECORD_CLASSES.columns}
+    out = {"windows": report.windows, "bands": bands, "psd": report.psd, "per_km": report.per_length,
+           "classes": classes}
+    return {name: (cols, tables.of_kind(f"record_{name}").units_for(cols)) for name, cols in out.items()}
 
 
 def centred_window(spec: RecordSpectrum, centre_m: float, window_m: float) -> tuple[int, int]:

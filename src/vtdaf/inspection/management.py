@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vtdaf import paper
+from vtdaf import paper, tables
 from vtdaf.inspection import track_quality as tq
 from vtdaf.model.irregularity import generate_profile, spectrum_options
 from vtdaf.model.params import ModelConfig
@@ -190,7 +190,7 @@ def lambda_of_management_value(name: str, value_mm: float, cfg: ModelConfig,
         from vtdaf.io import read_metadata, read_table
 
         if read_metadata(path).get("config_hash") == cfg.config_hash():
-            df = read_table(path, kind="table7_management")
+            df = read_table(path, tables.TABLE7_MANAGEMENT)
             rows = df[df["measure"] == name]
             if len(rows):
                 reference = float(rows["statistic_at_lam_mid_mm"].iloc[0])
@@ -202,15 +202,10 @@ def lambda_of_management_value(name: str, value_mm: float, cfg: ModelConfig,
     return ManagementLambda(name, float(value_mm), lambda_from_reference(value_mm, reference), reference, source)
 
 
-TABLE7_UNITS = {"measure": "-", "method": "-", "level": "-", "value_mm": "mm", "lam_paper": "-", "lam": "-",
-                "reached": "-", "lam_difference": "-", "statistic_at_lam_mid_mm": "mm", "statistic_at_lam_paper_mm": "mm",
-                "statistic": "-", "sample_length_m": "m", "samples": "-"}
-
-
 def table7(cfg: ModelConfig, rows=paper.TABLE7, progress=None):
     """Paper Table 7 recomputed: for every row, λ by bisection and the statistic at the paper's λ.
 
-    Columns (units in :data:`TABLE7_UNITS`): measure, method, level, value_mm, lam_paper, lam (ours; 1.0
+    Columns (units in :data:`vtdaf.tables.TABLE7_MANAGEMENT`): measure, method, level, value_mm, lam_paper, lam (ours; 1.0
     with ``reached`` False when the value lies beyond the last float below λ = 1), lam_difference (ours − paper), statistic_at_lam_mid_mm (s(λ_mid), what ``vtdaf predict`` uses),
     statistic_at_lam_paper_mm (the value our statistic takes at the paper's λ), statistic,
     sample_length_m (the period actually used), samples.
@@ -240,4 +235,4 @@ def table7(cfg: ModelConfig, rows=paper.TABLE7, progress=None):
                      f"(paper {lam_paper})")
     df = pd.DataFrame(out)
     df["samples"] = df["samples"].astype("int64")
-    return df, dict(TABLE7_UNITS)
+    return df, tables.TABLE7_MANAGEMENT.units

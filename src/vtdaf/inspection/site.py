@@ -43,37 +43,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["RecordSettings", "STRETCH_UNITS", "PROFILE_UNITS", "REALISATION_UNITS", "EFFECTIVE_UNITS",
-           "COMPARISON_UNITS", "SPREAD_UNITS", "read_site_record", "read_short_record", "stretch_starts",
+from vtdaf import tables
+
+__all__ = ["RecordSettings", "read_site_record", "read_short_record", "stretch_starts",
            "stretches", "profile_name", "profile_ids", "stretch_profiles", "effective_table", "run_stretch", "daf_sample",
            "fit_table", "comparison", "spread"]
-
-#: Units of the stretches table (:func:`stretches`).
-STRETCH_UNITS = {"stretch": "-", "from_m": "m", "to_m": "m", "centre_m": "m", "window_from_m": "m",
-                 "window_to_m": "m", "lam": "-", "lam_low": "-", "lam_high": "-", "scale": "-",
-                 "scale_low": "-", "scale_high": "-", "n_ordinates": "-", "band_min_m": "m", "band_max_m": "m",
-                 "confidence": "-", "beyond_fitted_lam": "-"}
-#: Units of the stretches' profiles table (:func:`stretch_profiles`).
-PROFILE_UNITS = {"stretch": "-", "realisation": "-", "x_m": "m", "record_x_m": "m", "record_eta_m": "m",
-                 "added_m": "m", "eta_m": "m"}
-#: Units of the runs' table (:func:`stretch_profiles`): one row per profile run.
-REALISATION_UNITS = {"stretch": "-", "realisation": "-", "profile": "-", "level": "-", "level_lam": "-",
-                     "seed": "-", "source": "-", "added_rms_m": "m"}
-#: Units of the λ-for-the-DAF table (:func:`effective_table`).
-EFFECTIVE_UNITS = {"stretch": "-", "v_kmh": "km/h", "lam_eff": "-", "lam_eff_low": "-", "lam_eff_high": "-",
-                   "weight_measured": "-", "weight_unmeasured_short": "-", "weight_unmeasured_long": "-",
-                   "level": "-", "level_lam": "-", "method": "-", "confidence": "-"}
-#: Units of the comparison table (:func:`comparison`).
-COMPARISON_UNITS = {"stretch": "-", "realisation": "-", "from_m": "m", "centre_m": "m", "lam": "-", "lam_low": "-",
-                    "lam_high": "-", "v_kmh": "km/h", "n": "-", "mu": "-", "beta": "-", "r2_gumbel": "-", "p": "-",
-                    "daf_design": "-", "phi": "-", "phi_low": "-", "phi_high": "-", "rel_diff": "-",
-                    "lam_eff": "-", "lam_eff_low": "-", "lam_eff_high": "-", "phi_eff": "-", "phi_eff_low": "-",
-                    "phi_eff_high": "-", "rel_diff_eff": "-", "beyond_fitted_lam": "-", "speed_outside_fit": "-"}
-#: Units of the spread table (:func:`spread`): per (stretch, speed) over the realisations.
-SPREAD_UNITS = {"stretch": "-", "v_kmh": "km/h", "realisations": "-", "lam": "-", "lam_eff": "-", "p": "-",
-                "mu_mean": "-", "mu_sd": "-", "mu_min": "-", "mu_max": "-", "beta_mean": "-", "beta_sd": "-",
-                "daf_design_mean": "-", "daf_design_sd": "-", "daf_design_min": "-", "daf_design_max": "-",
-                "phi": "-", "phi_eff": "-", "rel_diff_mean": "-", "rel_diff_eff_mean": "-"}
 
 
 @dataclass(frozen=True)
@@ -149,7 +123,7 @@ def stretch_starts(x0_m: float, x1_m: float, spacing_m: float, length_m: float, 
 def stretches(spec, *, spacing_m: float, window_m: float, length_m: float, dx_m: float,
               confidence: float | None = None, taper: float | None = None) -> dict[str, np.ndarray]:
     """The stretches of a prepared record ``spec`` (:func:`read_site_record`) and the λ of each (module
-    docstring): columns of :data:`STRETCH_UNITS` (``from_m``-``to_m`` the stretch, ``window_from_m``-``window_to_m``
+    docstring): columns of :data:`vtdaf.tables.SITE_STRETCHES` (``from_m``-``to_m`` the stretch, ``window_from_m``-``window_to_m``
     the first and last sample λ is fitted on, ``band_min_m``-``band_max_m`` the band it is fitted in, ``scale``
     the spectrum scale s = -ln(1 - λ) of Eq. 7).  ``length_m`` [m] is the model's track
     (``cfg.track_length_m``), ``dx_m`` [m] its grid (``irregularity.dx_m``), ``window_m`` [m] the length
@@ -165,7 +139,7 @@ def stretches(spec, *, spacing_m: float, window_m: float, length_m: float, dx_m:
     x = rec.x_m
     starts = stretch_starts(float(x[0]), float(x[-1]), spacing_m, length_m, dx_m)
     span = (_samples(length_m, dx_m) - 1) * dx_m
-    cols: dict[str, list] = {k: [] for k in STRETCH_UNITS}
+    cols: dict[str, list] = {k: [] for k in tables.SITE_STRETCHES.columns}
     for k, start in enumerate(starts):
         centre = float(start + 0.5 * span)
         i0, n_win = centred_window(spec, centre, window_m)
@@ -209,15 +183,15 @@ def stretch_profiles(spec, from_m, *, length_m: float, dx_m: float, cfg=None, sh
     short waves the record lacks (``added_m``, :func:`vtdaf.inspection.short_waves.added_part`, at the level
     of the window of ``window_m`` [m] about the stretch), once per realisation; ``eta_m`` = record + added.
     ``x_m`` [m] from 0 every ``dx_m`` along the track, ``record_x_m`` [m] the same place on the record.
-    Returns (profiles: columns of :data:`PROFILE_UNITS`, runs: one row per profile run, columns of
-    :data:`REALISATION_UNITS`)."""
+    Returns (profiles: columns of :data:`vtdaf.tables.SITE_PROFILES`, runs: one row per profile run, columns of
+    :data:`vtdaf.tables.SITE_REALISATIONS`)."""
     from vtdaf.inspection.line_profile import stretch_for_model
 
     rec = spec.record
     n = _samples(length_m, dx_m)
     x = dx_m * np.arange(n)
-    parts = {k: [] for k in PROFILE_UNITS}
-    runs = {k: [] for k in REALISATION_UNITS}
+    parts = {k: [] for k in tables.SITE_PROFILES.columns}
+    runs = {k: [] for k in tables.SITE_REALISATIONS.columns}
     k_real = 1 if short_waves is None else short_waves.realisations
     for k, start in enumerate(np.asarray(from_m, dtype=float)):
         eta = stretch_for_model(spec.z_m, rec.x_m, rec.dx_m, float(start), length_m, dx_m)
@@ -260,7 +234,7 @@ def effective_table(spec, stretch_table, cfg, speeds_kmh, *, window_m: float, le
                     confidence: float | None = None) -> dict[str, np.ndarray]:
     """λ for the DAF (:mod:`vtdaf.inspection.effective_lambda`) of every stretch of ``stretch_table``
     (:func:`stretches`) at each speed [km/h], on the window of ``window_m`` [m] its λ is fitted on, the waves
-    the record lacks at ``level``: columns of :data:`EFFECTIVE_UNITS`."""
+    the record lacks at ``level``: columns of :data:`vtdaf.tables.SITE_EFFECTIVE`."""
     from vtdaf.inspection import lambda_fit as lf
     from vtdaf.inspection.effective_lambda import window_effective_lambdas
     from vtdaf.inspection.line_profile import centred_window
@@ -268,7 +242,7 @@ def effective_table(spec, stretch_table, cfg, speeds_kmh, *, window_m: float, le
 
     confidence = lf.CONFIDENCE if confidence is None else confidence
     _, _, weights = config_weights(cfg, list(speeds_kmh), model)
-    cols = {k: [] for k in EFFECTIVE_UNITS}
+    cols = {k: [] for k in tables.SITE_EFFECTIVE.columns}
     for k, centre in zip(stretch_table["stretch"], stretch_table["centre_m"]):
         i0, n_win = centred_window(spec, float(centre), window_m)
         for e in window_effective_lambdas(spec, i0, n_win, weights, level=level, confidence=confidence):
@@ -336,7 +310,7 @@ def comparison(stretch_table, fits, p: float, coef, critical=None, effective=Non
     the DAF at the speed (``lam_eff``, ``phi_eff``, ... from ``effective``, :func:`effective_table`; NaN
     without it); and two flags: λ's interval reaching beyond the grid the predictor is fitted on
     (:data:`vtdaf.inspection.line_profile.LAM_FITTED_MAX`) and a speed outside the coefficients' fitted
-    range.  Returns (table, units :data:`COMPARISON_UNITS`)."""
+    range.  Returns (table, units :data:`vtdaf.tables.SITE_SUMMARY`)."""
     import pandas as pd
 
     from vtdaf.inspection.design import check_p, design_at_lambda
@@ -369,15 +343,15 @@ def comparison(stretch_table, fits, p: float, coef, critical=None, effective=Non
             row.update(lam_eff=at.lam, lam_eff_low=at.lam_low, lam_eff_high=at.lam_high, phi_eff=at.phi,
                        phi_eff_low=at.phi_low, phi_eff_high=at.phi_high, rel_diff_eff=design / at.phi - 1.0)
         rows.append(row)
-    out = pd.DataFrame(rows, columns=list(COMPARISON_UNITS))
+    out = pd.DataFrame(rows, columns=list(tables.SITE_SUMMARY.columns))
     out = out.sort_values(["v_kmh", "stretch", "realisation"], kind="stable").reset_index(drop=True)
-    return out, dict(COMPARISON_UNITS)
+    return out, tables.SITE_SUMMARY.units
 
 
 def spread(summary):
     """Per (stretch, speed) of a :func:`comparison` table, the spread of the DAF statistics over the
     realisations of the short waves a record lacks (one realisation without completion: sd NaN): columns of
-    :data:`SPREAD_UNITS`.  Returns (table, units)."""
+    :data:`vtdaf.tables.SITE_SPREAD`.  Returns (table, units)."""
     import pandas as pd
 
     rows = []
@@ -393,5 +367,5 @@ def spread(summary):
                      "phi": float(g["phi"].iloc[0]), "phi_eff": float(g["phi_eff"].iloc[0]),
                      "rel_diff_mean": float(g["daf_design"].mean() / g["phi"].iloc[0] - 1.0),
                      "rel_diff_eff_mean": float(g["daf_design"].mean() / g["phi_eff"].iloc[0] - 1.0)})
-    out = pd.DataFrame(rows, columns=list(SPREAD_UNITS)).sort_values(["v_kmh", "stretch"], kind="stable")
-    return out.reset_index(drop=True), dict(SPREAD_UNITS)
+    out = pd.DataFrame(rows, columns=list(tables.SITE_SPREAD.columns)).sort_values(["v_kmh", "stretch"], kind="stable")
+    return out.reset_index(drop=True), tables.SITE_SPREAD.units

@@ -10,7 +10,7 @@ import pandas as pd
 
 from vtdaf.model.prepared import scenario_keys
 
-__all__ = ["DAF_UNITS", "TRAIN_DAF_UNITS", "PASSAGE_UNITS", "daf_frame", "train_daf_frame", "passage_frame"]
+__all__ = ["daf_frame", "train_daf_frame", "passage_frame"]
 
 
 def daf_frame(fasteners, fastener_x, sd_front, sd_rear, s0_front, s0_rear, v_kmh: float, lam: float,
@@ -32,12 +32,6 @@ def daf_frame(fasteners, fastener_x, sd_front, sd_rear, s0_front, s0_rear, v_kmh
         rows.append(pd.DataFrame({"fastener": idx, "x_m": x, "bogie": bogie,
                                   "sigma_d_Pa": sd, "sigma_0_Pa": s0, "daf": sd / s0}))
     return _with_keys(pd.concat(rows, ignore_index=True), v_kmh, lam, seed)
-
-
-DAF_UNITS = {"v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "x_m": "m", "bogie": "-",
-             "sigma_d_Pa": "Pa", "sigma_0_Pa": "Pa", "daf": "-"}
-#: A train's DAF table: :data:`DAF_UNITS` and the car (1 leads).
-TRAIN_DAF_UNITS = {**DAF_UNITS, "car": "-"}
 
 
 def train_daf_frame(fasteners, fastener_x, sd_bogies, s0_bogies, v_kmh: float, lam: float, seed: int,
@@ -63,14 +57,10 @@ def train_daf_frame(fasteners, fastener_x, sd_bogies, s0_bogies, v_kmh: float, l
     return out
 
 
-PASSAGE_UNITS = {"v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "x_m": "m", "sigma_d_max_Pa": "Pa",
-                 "sigma_0_max_Pa": "Pa", "passage_daf": "-", "car_of_max": "-", "bogie_of_max": "-"}
-
-
 def passage_frame(fasteners, fastener_x, sd_bogies, s0_bogies, v_kmh: float, lam: float, seed: int) -> pd.DataFrame:
     """The passage statistic under each fastener: the largest dynamic stress of the whole train over its
     largest quasi-static one, max_b sigma_d / max_b sigma_0 over every bogie b (for one car, over its two),
-    units :data:`PASSAGE_UNITS`; ``car_of_max`` (1 leads) and ``bogie_of_max`` say which bogie gave sigma_d."""
+    units :data:`vtdaf.tables.PASSAGE`; ``car_of_max`` (1 leads) and ``bogie_of_max`` say which bogie gave sigma_d."""
     idx = np.asarray(fasteners, dtype=np.int64)
     sd, s0 = np.asarray(sd_bogies)[:, idx], np.asarray(s0_bogies)[:, idx]
     b = np.argmax(sd, axis=0)

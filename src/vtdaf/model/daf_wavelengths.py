@@ -30,12 +30,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vtdaf import tables
 from vtdaf.model.diagnosis import F_MIN_HZ, Receptances, frequency_grid, receptances
 from vtdaf.model.simulate import KMH
 
 __all__ = ["F_MAX_HZ", "N_FREQUENCIES", "N_WAVENUMBERS", "VarianceWeights", "stress_receptances",
            "stress_transfer", "top_frequency_hz", "variance_weights", "config_weights", "octave_weights",
-           "weight_table", "WEIGHT_UNITS"]
+           "weight_table"]
 
 #: Top of the transfer's frequency grid [Hz]: 500 km/h over the 0.1 m short end of the default band is 1389 Hz.
 F_MAX_HZ = 1500.0
@@ -125,17 +126,13 @@ def variance_weights(rec: Receptances, v_kmh: float, mean_psd, band_m: tuple[flo
     return VarianceWeights(float(v_kmh), (short, long_), k, cum / total, total)
 
 
-WEIGHT_UNITS = {"v_kmh": "km/h", "wavelength_min_m": "m", "wavelength_max_m": "m", "f_low_Hz": "Hz",
-                "f_high_Hz": "Hz", "weight": "-", "cumulative_from_short": "-", "variance_kPa2": "kPa^2"}
-
-
 def octave_weights(weights: list[VarianceWeights], bands_m) -> dict[str, np.ndarray]:
     """Columns of the shares per band of wavelength ``bands_m`` = [(short, long), ...] [m], short ones first
     (the octaves of :func:`vtdaf.model.spectra.octave_bands_m`), one row per speed and band: the
     wavelengths [m], the frequencies they excite at the speed [Hz], the ``weight`` [-] and the share of that
     band and all shorter ones ``cumulative_from_short`` [-], and the scale-1 dynamic stress variance of the
-    speed [kPa²] (:data:`WEIGHT_UNITS`)."""
-    cols = {k: [] for k in WEIGHT_UNITS}
+    speed [kPa²] (:data:`vtdaf.tables.DAF_WAVELENGTH_WEIGHTS`)."""
+    cols = {k: [] for k in tables.DAF_WAVELENGTH_WEIGHTS.columns}
     for w in weights:
         v = w.v_kmh * KMH
         cum = 0.0

@@ -611,6 +611,14 @@ READING_KEYS = (("irregularity", "spectrum"), ("irregularity", "wavelength_min_m
                 ("daf", "sigma0"))
 
 
+def config_source(cfg: ModelConfig, path: str | None, overlays=(), sets=()) -> dict:
+    """Which config a command used, as its JSON says it: the ``file`` (None: the built-in defaults), the
+    ``overlays`` put over it and the ``set`` overrides, in order, the resolved config's ``hash`` and the
+    ``reading`` of the paper it is (:func:`reading_summary`)."""
+    return {"file": None if path is None else str(path), "overlays": [str(o) for o in overlays],
+            "set": list(sets), "hash": cfg.config_hash(), "reading": reading_summary(cfg)}
+
+
 def reading_summary(cfg: ModelConfig) -> str:
     """One line saying which reading of the paper ``cfg`` is: the irregularity band it generates, then
     either "default reading" or every reading key (:data:`READING_KEYS`) that differs from its default,

@@ -26,6 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from vtdaf import tables
 from vtdaf.model import kernels as dyn
 from vtdaf.model.params import ModelConfig, from_dict, lead_run_m
 from vtdaf.model.vehicle import HalfCar, Train, train_of
@@ -87,15 +88,14 @@ class DynamicRun:
 
 
 def history_columns(monitored: np.ndarray) -> list[tuple[str, str]]:
-    """(name, unit) of every history column; names end in their unit."""
-    cols = [("t_s", "s"), ("x_car_m", "m")]
-    cols += [(f"wheel{j + 1}_force_N", "N") for j in range(4)]
-    cols += [(f"wheel{j + 1}_rail_disp_m", "m") for j in range(4)]
+    """(name, unit) of every history column (the units of :data:`vtdaf.tables.HISTORY`); names end in their
+    unit."""
+    names = ["t_s", "x_car_m", *(f"wheel{j + 1}_force_N" for j in range(4)),
+             *(f"wheel{j + 1}_rail_disp_m" for j in range(4))]
     for i in monitored:
-        cols += [(f"f{i}_fastener_force_N", "N"), (f"f{i}_scc_stress_Pa", "Pa"),
-                 (f"f{i}_subgrade_stress_Pa", "Pa"), (f"f{i}_base_disp_m", "m"), (f"f{i}_base_vel_m_s", "m/s"),
-                 (f"f{i}_base_acc_m_s2", "m/s^2")]
-    return cols
+        names += [f"f{i}_fastener_force_N", f"f{i}_scc_stress_Pa", f"f{i}_subgrade_stress_Pa", f"f{i}_base_disp_m",
+                  f"f{i}_base_vel_m_s", f"f{i}_base_acc_m_s2"]
+    return list(tables.HISTORY.units_for(names).items())
 
 
 class Sizes(NamedTuple):
@@ -326,14 +326,10 @@ def warm_up(prep: Prepared) -> float:
     return time.perf_counter() - t0
 
 
-TIME_STEP_UNITS = {"v_kmh": "km/h", "method": "-", "dt_s": "s", "n_steps": "-", "stable_dt_s": "s",
-                   "highest_frequency_Hz": "Hz", "damping_ratio": "-", "governing": "-"}
-
-
 def time_step_columns(prep: Prepared, speeds_kmh) -> dict:
     """How the runs at ``speeds_kmh`` [km/h] are integrated by the config: the method, the time step [s] and
     the number of steps of the explicit runs (NaN and 0 for another method), beside the stable step of the
-    whole track with the car and its governing mode; units :data:`TIME_STEP_UNITS`."""
+    whole track with the car and its governing mode; units :data:`vtdaf.tables.TIME_STEPS`."""
     cfg, lim = prep.cfg, prep.stability
     v = np.array([float(x) for x in speeds_kmh])
     methods = [run_method(cfg, x) for x in v]
@@ -348,10 +344,6 @@ def time_step_columns(prep: Prepared, speeds_kmh) -> dict:
 
 # --- the run's tables, as columns (pandas-free; vtdaf.model.scenario makes DataFrames of them) -------------
 
-PEAKS_UNITS = {"v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "x_m": "m", "in_daf_stretch": "-",
-               "peak_front_Pa": "Pa", "peak_rear_Pa": "Pa", "base_disp_max_m": "m", "base_vel_max_m_s": "m/s",
-               "base_acc_max_m_s2": "m/s^2"}
-
 
 def scenario_keys(n: int, v_kmh: float, lam: float, seed: int) -> dict[str, np.ndarray]:
     """The key columns ``v_kmh`` [km/h], ``lam`` [-], ``seed`` [-] of a scenario's table of ``n`` rows."""
@@ -361,7 +353,7 @@ def scenario_keys(n: int, v_kmh: float, lam: float, seed: int) -> dict[str, np.n
 
 def peaks_columns(run: DynamicRun, daf_fasteners: np.ndarray, v_kmh: float, lam: float, seed: int) -> dict:
     """Per-fastener peaks of a run (every fastener; -inf where the car never came near), units
-    :func:`peaks_units` (:data:`PEAKS_UNITS` for one car); ``in_daf_stretch`` marks ``daf_fasteners``.  A
+    :data:`vtdaf.tables.PEAKS`; ``in_daf_stretch`` marks ``daf_fasteners``.  A
     train's further cars add ``peak_car<c>_front_Pa`` and ``peak_car<c>_rear_Pa`` (c = 2, 3, ...; the
     ``peak_front_Pa`` and ``peak_rear_Pa`` columns are the lead car's)."""
     n = run.fastener_x_m.size
@@ -376,12 +368,6 @@ def peaks_columns(run: DynamicRun, daf_fasteners: np.ndarray, v_kmh: float, lam:
     return cols
 
 
-def peaks_units(n_cars: int = 1) -> dict:
-    """The units of :func:`peaks_columns` for a run of ``n_cars`` cars."""
-    extra = {f"peak_car{c}_{b}_Pa": "Pa" for c in range(2, n_cars + 1) for b in ("front", "rear")}
-    return {**PEAKS_UNITS, **extra}
-
-
 def history_table_columns(run: DynamicRun, v_kmh: float, lam: float, seed: int) -> tuple[dict, dict]:
     """Monitored time histories of a run, one row per stored time (:func:`history_columns`), with the
     scenario's keys first; returns (columns, units)."""
@@ -389,7 +375,7 @@ def history_table_columns(run: DynamicRun, v_kmh: float, lam: float, seed: int) 
     hist = run.history[~np.isnan(run.history[:, 0])]
     columns = {**scenario_keys(hist.shape[0], v_kmh, lam, seed),
                **{name: hist[:, k] for k, (name, _) in enumerate(cols)}}
-    units = {"v_kmh": "km/h", "lam": "-", "seed": "-", **dict(cols)}
+    units = tables.HISTORY.units_for(columns)
     return columns, units
 
 

@@ -16,7 +16,7 @@ from vtdaf.model.irregularity import generate_profile, spectrum_options
 from vtdaf.model.naming import check_scenario, scenario_id  # noqa: F401  (check_scenario re-exported)
 from vtdaf.model.params import ModelConfig
 from vtdaf.model.daf import daf_frame, train_daf_frame
-from vtdaf.model.prepared import PEAKS_UNITS, history_table_columns, peaks_columns  # noqa: F401
+from vtdaf.model.prepared import history_table_columns, peaks_columns
 from vtdaf.model.simulate import DynamicRun, Model, QuasiStatic, quasi_static_reference, run_dynamic
 
 
@@ -76,7 +76,7 @@ def daf_table(model: Model, run: DynamicRun, ref: Reference, v_kmh: float, lam: 
 
 def peaks_table(model: Model, run: DynamicRun, v_kmh: float, lam: float, seed: int) -> pd.DataFrame:
     """Per-fastener peaks of the dynamic run (every fastener; -inf where the car never came near), units
-    :data:`PEAKS_UNITS` (:func:`vtdaf.model.prepared.peaks_columns`)."""
+    :data:`vtdaf.tables.PEAKS` (:func:`vtdaf.model.prepared.peaks_columns`)."""
     return pd.DataFrame(peaks_columns(run, model.daf_fasteners(), v_kmh, lam, seed))
 
 

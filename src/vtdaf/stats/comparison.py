@@ -14,18 +14,13 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from vtdaf import paper
+from vtdaf import paper, tables
 from vtdaf.model.naming import monitored_fasteners
 from vtdaf.stats import extremes
 from vtdaf.stats import predictor as pr
 from vtdaf.stats.study import PAPER_SEGMENTS, as_grid, check_columns
 
 __all__ = [
-    "RESIDUAL_UNITS",
-    "PREDICTION_UNITS",
-    "CONDITIONAL_UNITS",
-    "COMPARISON_UNITS",
-    "INFLUENCE_UNITS",
     "residual_table",
     "prediction_table",
     "conditional_table",
@@ -35,12 +30,6 @@ __all__ = [
     "influence_lengths",
     "influence_length_rows",
 ]
-
-
-RESIDUAL_UNITS = {"parameter": "-", "min_residual": "-", "min_rel_residual": "-", "v_kmh_at_min": "km/h",
-                  "lam_at_min": "-", "max_residual": "-", "max_rel_residual": "-", "v_kmh_at_max": "km/h",
-                  "lam_at_max": "-", "min_rel_any": "-", "max_rel_any": "-", "n_points": "-",
-                  "v_set_kmh": "km/h", "lam_set": "-"}
 
 
 def residual_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, *, v_range=(100.0, 500.0),
@@ -90,11 +79,8 @@ def residual_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, *, v_rang
                      "n_points": int(res.size),
                      "v_set_kmh": ";".join(f"{x:g}" for x in sorted(g["v_kmh"].unique())),
                      "lam_set": ";".join(f"{x:g}" for x in sorted(g["lam"].unique()))})
-    return pd.DataFrame(rows, columns=list(RESIDUAL_UNITS)), dict(RESIDUAL_UNITS)
+    return pd.DataFrame(rows, columns=list(tables.TABLE8_RESIDUALS.columns)), tables.TABLE8_RESIDUALS.units
 
-
-PREDICTION_UNITS = {"v_kmh": "km/h", "lam": "-", "p": "-", "prediction": "-", "simulation": "-",
-                    "empirical": "-", "difference": "-", "rel_difference": "-"}
 
 TABLE9_V, TABLE9_LAM, TABLE9_P = paper.TABLE9_SPEEDS_KMH, paper.TABLE9_LAMS, paper.TABLE9_PROBABILITIES
 
@@ -141,10 +127,8 @@ def prediction_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, dafs=No
                 rows.append({"v_kmh": float(v), "lam": float(lam), "p": float(p), "prediction": pred,
                              "simulation": sim, "empirical": emp, "difference": pred - sim,
                              "rel_difference": (pred - sim) / sim})
-    return pd.DataFrame(rows, columns=list(PREDICTION_UNITS)), dict(PREDICTION_UNITS)
+    return pd.DataFrame(rows, columns=list(tables.TABLE9_PREDICTIONS.columns)), tables.TABLE9_PREDICTIONS.units
 
-
-CONDITIONAL_UNITS = {"kind": "-", "a": "-", "b": "-", "reference": "-", "v_kmh": "km/h", "p": "-", "daf": "-"}
 
 #: The λ intervals of Fig. 13 and the total probability [0, 1).
 FIG13_INTERVALS = (*paper.FIG13_INTERVALS, (0.0, 1.0))
@@ -176,13 +160,10 @@ def conditional_table(coef: pr.PredictorCoefficients, v: float = paper.FIG13_SPE
         c = pr.cdf_crossing(v, coef, 0.0, 1.0, reference=ref)
         rows.append({"kind": "crossing", "a": 0.0, "b": 1.0, "reference": name, "v_kmh": float(v), "p": c.p,
                      "daf": c.phi})
-    return pd.DataFrame(rows, columns=list(CONDITIONAL_UNITS)), dict(CONDITIONAL_UNITS)
+    return pd.DataFrame(rows, columns=list(tables.FIG13_CONDITIONAL.columns)), tables.FIG13_CONDITIONAL.units
 
 
 # =========================================================================== paper comparison
-
-COMPARISON_UNITS = {"quantity": "-", "where": "-", "unit": "-", "paper": "varies", "ours": "varies",
-                    "difference": "varies", "rel_difference": "-"}
 
 
 def _reg_value(reg: pd.DataFrame, eq: str, coefficient: str | None = None, variant=None, segment=None,
@@ -314,7 +295,7 @@ def paper_comparison(regression_df: pd.DataFrame, residuals: pd.DataFrame, predi
     df["difference"] = df["ours"] - df["paper"]
     with np.errstate(divide="ignore", invalid="ignore"):
         df["rel_difference"] = df["difference"] / df["paper"]
-    return df[list(COMPARISON_UNITS)], dict(COMPARISON_UNITS)
+    return df[list(tables.PAPER_COMPARISON.columns)], tables.PAPER_COMPARISON.units
 
 
 # =========================================================================== Sec. 3.1 influence length
@@ -322,8 +303,6 @@ def paper_comparison(regression_df: pd.DataFrame, residuals: pd.DataFrame, predi
 #: Fraction of a bogie's peak above which the response counts as "influenced" (paper Sec. 3.1: 5.86 m at
 #: the fastener, 9.03 m at the roadbed surface): the paper does not say; 10 % is our reading.
 INFLUENCE_FRACTION = 0.10
-
-INFLUENCE_UNITS = {"quantity": "-", "where": "-", "unit": "-", "paper": "m", "ours": "m", "fraction": "-"}
 
 
 def influence_lengths(history_df: pd.DataFrame, fastener_x_m: float, fastener: int,
@@ -360,4 +339,4 @@ def influence_length_rows(history_df: pd.DataFrame, peaks_df: pd.DataFrame,
                         "where": f"Sec. 3.1 bogie influence length, {k}", "unit": "m",
                         "paper": paper.SEC31_INFLUENCE_LENGTH_M[k], "ours": ours[k], "fraction": fraction}
                        for k in ("fastener", "subgrade")])
-    return df, dict(INFLUENCE_UNITS)
+    return df, tables.INFLUENCE_LENGTH.units

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
   #: Cells of the surface: v >= V_MIN_KMH and λ > 0 (paper Secs. 4.2-4.3: the speeds with a dynamic zone).
+from vtdaf import tables
 from vtdaf.stats import predictor as pr
 
 if TYPE_CHECKING:  # pandas where a table is made (the Snakefile imports this module through the sensitivity)
@@ -25,10 +26,6 @@ V_MIN_KMH = 150.0
 #: The goals of a reading over the whole speed range: ``|μ/μ_paper - 1| <= MU_TOL``,
 #: ``|β/β_paper - 1| <= BETA_TOL``, and ``|(μ - 1)/(μ_paper - 1) - 1| <= DYN_TOL`` where μ_paper - 1 >= DYN_MIN.
 MU_TOL, BETA_TOL, DYN_TOL, DYN_MIN = 0.03, 0.15, 0.30, 0.04
-
-CELL_UNITS = {"v_kmh": "km/h", "lam": "-", "n_seeds": "-", "mu": "-", "mu_sd": "-", "beta": "-", "beta_sd": "-",
-              "mu_paper": "-", "beta_paper": "-", "mu_rel": "-", "beta_rel": "-", "dyn_rel": "-"}
-SUMMARY_UNITS = {"quantity": "-", "value": "-", "v_kmh": "km/h", "lam": "-", "n_cells": "-"}
 
 
 def surface_cells(table: pd.DataFrame, *, mu_col: str = "mu", beta_col: str = "beta",
@@ -49,7 +46,7 @@ def surface_cells(table: pd.DataFrame, *, mu_col: str = "mu", beta_col: str = "b
     Returns
     -------
     DataFrame
-        Columns of :data:`CELL_UNITS`: seed mean and standard deviation (ddof = 1, NaN for one seed) of μ
+        Columns of :data:`vtdaf.tables.SURFACE_CELLS`: seed mean and standard deviation (ddof = 1, NaN for one seed) of μ
         and β, Eqs. 23-24 at the cell, ``mu_rel`` = μ/μ_paper - 1, ``beta_rel`` = β/β_paper - 1 and
         ``dyn_rel`` = (μ - 1)/(μ_paper - 1) - 1 where μ_paper - 1 >= :data:`DYN_MIN` (else NaN).
     """
@@ -70,7 +67,7 @@ def surface_cells(table: pd.DataFrame, *, mu_col: str = "mu", beta_col: str = "b
                      "beta_sd": float(beta.std(ddof=1)) if beta.size > 1 else np.nan, "mu_paper": mu_p,
                      "beta_paper": beta_p, "mu_rel": float(mu.mean() / mu_p - 1.0),
                      "beta_rel": float(beta.mean() / beta_p - 1.0), "dyn_rel": float(dyn)})
-    df = pd.DataFrame(rows, columns=list(CELL_UNITS))
+    df = pd.DataFrame(rows, columns=list(tables.SURFACE_CELLS.columns))
     df["n_seeds"] = df["n_seeds"].astype(np.int64)
     return df
 
@@ -84,7 +81,7 @@ def _worst(cells: pd.DataFrame, col: str) -> tuple[float, float, float]:
 
 
 def surface_summary(cells: pd.DataFrame) -> pd.DataFrame:
-    """The surface in a few numbers (one row each; columns of :data:`SUMMARY_UNITS`).
+    """The surface in a few numbers (one row each; columns of :data:`vtdaf.tables.SURFACE_SUMMARY`).
 
     ``share_mu_within_3pct``, ``share_beta_within_15pct``, ``share_dyn_within_30pct`` (of the cells where
     Eq. 23's μ - 1 >= 0.04) [-]; ``rms_mu_rel``, ``rms_beta_rel``, ``rms_dyn_rel`` [-]; ``worst_mu_rel``,
@@ -109,7 +106,7 @@ def surface_summary(cells: pd.DataFrame) -> pd.DataFrame:
     for v, g in cells.groupby("v_kmh", sort=True):
         add("rms_mu_rel_at_v", np.sqrt(np.mean(np.square(g["mu_rel"]))), len(g), v)
         add("rms_beta_rel_at_v", np.sqrt(np.mean(np.square(g["beta_rel"]))), len(g), v)
-    df = pd.DataFrame(rows, columns=list(SUMMARY_UNITS))
+    df = pd.DataFrame(rows, columns=list(tables.SURFACE_SUMMARY.columns))
     df["n_cells"] = df["n_cells"].astype(np.int64)
     return df
 

@@ -31,14 +31,14 @@ import numpy as np
 import pandas as pd
 from scipy import signal
 
-from vtdaf import paper
+from vtdaf import paper, tables
 from vtdaf.model import kernels as dyn
 from vtdaf.model.params import ConfigError, ModelConfig, from_dict, merge_overrides, train_track
 from vtdaf.model.scenario import irregularity, reference
 from vtdaf.model.simulate import DynamicRun, Model, run_dynamic
 
 __all__ = ["Instrument", "QUANTITIES", "STATISTICS", "samples", "case_config", "sample_fasteners", "fastener_peaks",
-           "run_statistics", "run_case", "line_comparison", "PEAKS_UNITS", "VALIDATION_UNITS", "LINES_UNITS"]
+           "run_statistics", "run_case", "line_comparison"]
 
 #: quantity -> (unit, Table 4's row it stands beside, or "" for none)
 QUANTITIES = {
@@ -54,9 +54,6 @@ QUANTITIES = {
 STATISTICS = ("monitored", "median", "p95", "max")
 #: the quantities with a field range in Table 4
 FIELD_QUANTITIES = ("stress_kPa", "displacement_mm", "velocity_mm_s", "acceleration_m_s2")
-
-VALIDATION_UNITS = {"vehicle": "-", "cars": "-", "v_kmh": "km/h", "lam": "-", "seed": "-", "quantity": "-",
-                    "unit": "-", "filter": "-", "statistic": "-", "value": "unit column"}
 
 
 @dataclass(frozen=True)
@@ -113,16 +110,9 @@ def _four(values: np.ndarray, at_monitored: float) -> dict[str, float]:
             "p95": float(np.percentile(values, 95)), "max": float(np.max(values))}
 
 
-#: The per-fastener table of a run (:func:`fastener_peaks`), every fastener of the stretch.
-PEAKS_UNITS = {"vehicle": "-", "cars": "-", "v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "x_m": "m",
-               "monitored": "-", "sampled": "-", "stress_max_Pa": "Pa", "sigma0_max_Pa": "Pa", "base_disp_max_m": "m",
-               "base_vel_max_m_s": "m/s", "base_acc_max_m_s2": "m/s^2", "base_vel_filtered_max_m_s": "m/s",
-               "base_acc_filtered_max_m_s2": "m/s^2", "wheel_force_max_N": "N", "rail_disp_max_m": "m"}
-
-
 def fastener_peaks(model: Model, run: DynamicRun, sigma0_bogies: np.ndarray, instrument: Instrument) -> dict:
     """The largest values of one run under every fastener of the stretch (``model.daf_fasteners()``), as
-    columns of :data:`PEAKS_UNITS` less the case's keys: the stress under any bogie and the quasi-static
+    columns of :data:`vtdaf.tables.VALIDATION_PEAKS` less the case's keys: the stress under any bogie and the quasi-static
     one (``sigma0_bogies`` (2 n_cars, n_f) [Pa]), the base's largest displacement, velocity and acceleration in magnitude, the
     filtered velocity and acceleration at the run's monitored fasteners (:func:`sample_fasteners`; NaN at
     the others), and the run's largest wheel force and rail displacement (the same on every row)."""
@@ -187,8 +177,8 @@ def _with_case(df: pd.DataFrame, keys: dict, order) -> pd.DataFrame:
 def run_case(model: Model, vehicle: str, v_kmh: float, samples, instrument: Instrument, n_sample: int = 16,
              log=None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Every (λ, seed) of ``samples`` at ``v_kmh`` [km/h] on ``model`` (:func:`case_config`'s): the
-    per-fastener tables of the runs (units :data:`PEAKS_UNITS`) and the long table of their statistics
-    (:func:`run_statistics`, units :data:`VALIDATION_UNITS`), both with the case's keys."""
+    per-fastener tables of the runs (units :data:`vtdaf.tables.VALIDATION_PEAKS`) and the long table of their statistics
+    (:func:`run_statistics`, units :data:`vtdaf.tables.VALIDATION`), both with the case's keys."""
     cfg = model.cfg
     sigma0 = reference(model).bogie_peaks_Pa
     mon = sample_fasteners(model.daf_fasteners(), n_sample)
@@ -200,19 +190,12 @@ def run_case(model: Model, vehicle: str, v_kmh: float, samples, instrument: Inst
         keys = {"vehicle": vehicle, "cars": int(cfg.train.cars), "v_kmh": float(v_kmh), "lam": float(lam),
                 "seed": int(seed)}
         peaks = pd.DataFrame(fastener_peaks(model, run, sigma0, instrument))
-        peaks_frames.append(_with_case(peaks, keys, PEAKS_UNITS))
-        stat_frames.append(_with_case(pd.DataFrame(run_statistics(peaks, instrument)), keys, VALIDATION_UNITS))
+        peaks_frames.append(_with_case(peaks, keys, tables.VALIDATION_PEAKS.columns))
+        stat_frames.append(_with_case(pd.DataFrame(run_statistics(peaks, instrument)), keys, tables.VALIDATION.columns))
         if log is not None:
             print(f"{vehicle} x{keys['cars']} v={v_kmh:g} km/h lam={lam:g} seed={seed}: {run.wall_s:.1f} s of "
                   f"stepping", file=log)
     return pd.concat(peaks_frames, ignore_index=True), pd.concat(stat_frames, ignore_index=True)
-
-
-LINES_UNITS = {"line": "-", "line_name": "-", "speed_low_kmh": "km/h", "speed_high_kmh": "km/h", "vehicle": "-",
-               "cars": "-", "lam": "-", "quantity": "-", "unit": "-", "filter": "-", "statistic": "-",
-               "field_low": "unit column", "field_high": "unit column", "model_min": "unit column",
-               "model_median": "unit column", "model_max": "unit column", "share_within": "-",
-               "above_by": "-", "n_runs": "-"}
 
 
 def line_comparison(table: pd.DataFrame, field: dict | None = None) -> pd.DataFrame:
@@ -220,7 +203,7 @@ def line_comparison(table: pd.DataFrame, field: dict | None = None) -> pd.DataFr
     the speeds within that line's speed range, per vehicle, cars, λ, quantity, filter and statistic: the
     model's least, median and largest value over those speeds and seeds, the share of them within the field
     range and how far the largest lies above its top (``above_by`` = model_max / field_high - 1; <= 0 when
-    within).  Units :data:`LINES_UNITS`."""
+    within).  Units :data:`vtdaf.tables.VALIDATION_LINES`."""
     field = paper.TABLE4_FIELD if field is None else field
     rows = []
     for line, f in field.items():
@@ -240,7 +223,7 @@ def line_comparison(table: pd.DataFrame, field: dict | None = None) -> pd.DataFr
                              "model_median": float(np.median(vals)), "model_max": float(vals.max()),
                              "share_within": float(np.mean((vals >= rng[0]) & (vals <= rng[1]))),
                              "above_by": float(vals.max() / rng[1] - 1.0), "n_runs": int(vals.size)})
-    out = pd.DataFrame(rows, columns=list(LINES_UNITS))
+    out = pd.DataFrame(rows, columns=list(tables.VALIDATION_LINES.columns))
     out["cars"] = out["cars"].astype(np.int64)
     out["n_runs"] = out["n_runs"].astype(np.int64)
     return out

@@ -42,6 +42,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from vtdaf import tables
 from vtdaf.stats import extremes
 
 __all__ = [
@@ -49,10 +50,6 @@ __all__ = [
     "LEVEL",
     "RNG_SEED",
     "BLOCK_SIZE",
-    "POOLED_UNITS",
-    "SPREAD_UNITS",
-    "BOOT_UNITS",
-    "SCATTER_UNITS",
     "pooled_fits",
     "seed_spread",
     "bootstrap_intervals",
@@ -66,20 +63,6 @@ RNG_SEED = 0
 BLOCK_SIZE = 16
 
 _GROUP = ["v_kmh", "lam"]
-
-POOLED_UNITS: dict[str, str] = {"v_kmh": "km/h", "lam": "-", "n_seeds": "-", "n": "-", "mu": "-", "beta": "-",
-                                "r2": "-"}
-SPREAD_UNITS: dict[str, str] = {"v_kmh": "km/h", "lam": "-", "n_seeds": "-",
-                                **{f"{p}_seed_{s}": "-" for p in ("mu", "beta")
-                                   for s in ("mean", "sd", "min", "max", "sem")}}
-BOOT_UNITS: dict[str, str] = {"v_kmh": "km/h", "lam": "-", "n_seeds": "-", "mu_lo": "-", "mu_hi": "-",
-                              "beta_lo": "-", "beta_hi": "-", "n_boot": "-", "level": "-", "method": "-"}
-SCATTER_UNITS: dict[str, str] = {
-    "v_kmh": "km/h", "lam": "-", "n_seeds": "-", "n": "-",
-    "mu_pooled": "-", "beta_pooled": "-", "r2_pooled": "-",
-    **{k: "-" for k in SPREAD_UNITS if k.startswith(("mu_seed", "beta_seed"))},
-    "mu_lo": "-", "mu_hi": "-", "beta_lo": "-", "beta_hi": "-", "n_boot": "-", "level": "-", "method": "-",
-}
 
 
 # =========================================================================== input checks
@@ -127,7 +110,7 @@ def pooled_fits(dafs) -> tuple[pd.DataFrame, dict]:
     -------
     (DataFrame, dict)
         One row per (v, λ), sorted: ``n_seeds``, ``n`` (pooled sample size), ``mu``, ``beta`` [-],
-        ``r2`` [-] of the fitted CDF against the pooled ECDF; units :data:`POOLED_UNITS`.
+        ``r2`` [-] of the fitted CDF against the pooled ECDF; units :data:`vtdaf.tables.SCATTER_POOLED`.
 
     Raises
     ------
@@ -141,9 +124,9 @@ def pooled_fits(dafs) -> tuple[pd.DataFrame, dict]:
         f = extremes.fit_gumbel_lsq(g["daf"].to_numpy(dtype=float))
         rows.append({"v_kmh": v, "lam": lam, "n_seeds": int(g["seed"].nunique()), "n": int(f.n),
                      "mu": f.mu, "beta": f.beta, "r2": f.r2})
-    out = pd.DataFrame(rows, columns=list(POOLED_UNITS))
+    out = pd.DataFrame(rows, columns=list(tables.SCATTER_POOLED.columns))
     out[["n_seeds", "n"]] = out[["n_seeds", "n"]].astype(np.int64)
-    return out, dict(POOLED_UNITS)
+    return out, tables.SCATTER_POOLED.units
 
 
 # =========================================================================== seed spread
@@ -164,7 +147,7 @@ def seed_spread(fits: pd.DataFrame) -> tuple[pd.DataFrame, dict]:
         One row per (v, λ), sorted: ``n_seeds`` and, for p in (mu, beta), ``p_seed_mean``,
         ``p_seed_sd`` (ddof = 1; NaN for one seed), ``p_seed_min``, ``p_seed_max``, ``p_seed_sem``
         (s.d./√n_seeds, the standard error of the seed mean that :func:`vtdaf.stats.study.parameter_grid`
-        reports as μ, β); units :data:`SPREAD_UNITS`.
+        reports as μ, β); units :data:`vtdaf.tables.SCATTER_SPREAD`.
     """
     missing = [c for c in ("v_kmh", "lam", "seed", "gumbel_lsq_mu", "gumbel_lsq_beta") if c not in fits.columns]
     if missing:
@@ -182,9 +165,9 @@ def seed_spread(fits: pd.DataFrame) -> tuple[pd.DataFrame, dict]:
             row.update({f"{p}_seed_mean": float(np.mean(x)), f"{p}_seed_sd": sd, f"{p}_seed_min": float(np.min(x)),
                         f"{p}_seed_max": float(np.max(x)), f"{p}_seed_sem": sd / np.sqrt(n)})
         rows.append(row)
-    out = pd.DataFrame(rows, columns=list(SPREAD_UNITS))
+    out = pd.DataFrame(rows, columns=list(tables.SCATTER_SPREAD.columns))
     out["n_seeds"] = out["n_seeds"].astype(np.int64)
-    return out, dict(SPREAD_UNITS)
+    return out, tables.SCATTER_SPREAD.units
 
 
 # =========================================================================== bootstrap
@@ -252,7 +235,7 @@ def bootstrap_intervals(dafs, n_boot: int = N_BOOT, level: float = LEVEL, rng_se
     -------
     (DataFrame, dict)
         One row per (v, λ), sorted: ``n_seeds``, ``mu_lo``, ``mu_hi``, ``beta_lo``, ``beta_hi`` [-],
-        ``n_boot``, ``level``, ``method`` (``"seeds"`` or ``"fastener_blocks"``); units :data:`BOOT_UNITS`.
+        ``n_boot``, ``level``, ``method`` (``"seeds"`` or ``"fastener_blocks"``); units :data:`vtdaf.tables.SCATTER_BOOTSTRAP`.
 
     Raises
     ------
@@ -280,9 +263,9 @@ def bootstrap_intervals(dafs, n_boot: int = N_BOOT, level: float = LEVEL, rng_se
         rows.append({"v_kmh": v, "lam": lam, "n_seeds": n_seeds, "mu_lo": float(mu_lo), "mu_hi": float(mu_hi),
                      "beta_lo": float(beta_lo), "beta_hi": float(beta_hi), "n_boot": n_boot, "level": float(level),
                      "method": method})
-    out = pd.DataFrame(rows, columns=list(BOOT_UNITS))
+    out = pd.DataFrame(rows, columns=list(tables.SCATTER_BOOTSTRAP.columns))
     out[["n_seeds", "n_boot"]] = out[["n_seeds", "n_boot"]].astype(np.int64)
-    return out, dict(BOOT_UNITS)
+    return out, tables.SCATTER_BOOTSTRAP.units
 
 
 # =========================================================================== combined table
@@ -305,7 +288,7 @@ def scatter_table(dafs, fits: pd.DataFrame, n_boot: int = N_BOOT, level: float =
     Returns
     -------
     (DataFrame, dict)
-        Columns :data:`SCATTER_UNITS`: keys, ``n_seeds``, ``n``, ``mu_pooled``, ``beta_pooled``,
+        Columns :data:`vtdaf.tables.SCATTER`: keys, ``n_seeds``, ``n``, ``mu_pooled``, ``beta_pooled``,
         ``r2_pooled``, the :func:`seed_spread` columns, the :func:`bootstrap_intervals` columns.
 
     Raises
@@ -326,4 +309,4 @@ def scatter_table(dafs, fits: pd.DataFrame, n_boot: int = N_BOOT, level: float =
     boot, _ = bootstrap_intervals(dafs, n_boot=n_boot, level=level, rng_seed=rng_seed, block_size=block_size)
     out = (pooled.merge(spread.drop(columns="n_seeds"), on=_GROUP, how="inner", validate="1:1")
            .merge(boot.drop(columns="n_seeds"), on=_GROUP, how="inner", validate="1:1"))
-    return out[list(SCATTER_UNITS)].reset_index(drop=True), dict(SCATTER_UNITS)
+    return out[list(tables.SCATTER.columns)].reset_index(drop=True), tables.SCATTER.units

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from vtdaf import paper
+from vtdaf import paper, tables
 from vtdaf.stats import fidelity
 from vtdaf.stats.predictor import predict_mu
 from vtdaf.model.params import ConfigError, ModelConfig, from_dict, merge_overrides
@@ -52,14 +52,6 @@ SURFACE_SUMMARY = "Eqs. 23-24 surface summary"
 LAM_GROWTH = (paper.LAM_MID, paper.LAM_HIGH)
 GROWTH_PAPER = (paper.MU_CHAR_HIGH - 1.0) / (paper.MU_CHAR_MID - 1.0)
 
-RUN_COLUMNS = ["variant", "description", "v_kmh", "lam", "seed", "n", "mean", "sd", "mu", "beta", "r2"]
-RUN_UNITS = {"variant": "-", "description": "-", "v_kmh": "km/h", "lam": "-", "seed": "-", "n": "-",
-             "mean": "-", "sd": "-", "mu": "-", "beta": "-", "r2": "-"}
-SUMMARY_COLUMNS = ["variant", "description", "v_kmh", "lam", "quantity", "value", "seed_sd", "n_seeds",
-                   "target", "paper", "diff", "rel_diff"]
-SUMMARY_UNITS = {"variant": "-", "description": "-", "v_kmh": "km/h", "lam": "-", "quantity": "-",
-                 "value": "-", "seed_sd": "-", "n_seeds": "-", "target": "-", "paper": "-", "diff": "-",
-                 "rel_diff": "-"}
 
 DESIGN_KEYS = ("speeds_kmh", "lams", "seeds", "seeds_at_lam0", "extra_seeds")
 _NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+-]*")
@@ -227,7 +219,7 @@ def run_table(rows) -> pd.DataFrame:
     if not parts:
         raise ValueError("the sensitivity table needs at least one row")
     df = pd.concat(parts, ignore_index=True)
-    missing = [c for c in RUN_COLUMNS if c not in df.columns]
+    missing = [c for c in tables.SENSITIVITY_RUN.columns if c not in df.columns]
     if missing:
         raise ValueError(f"sensitivity rows lack column(s) {missing}")
     dup = df.duplicated(_KEYS)
@@ -235,7 +227,7 @@ def run_table(rows) -> pd.DataFrame:
         raise ValueError(f"scenario(s) twice in the sensitivity table: {df.loc[dup, _KEYS].to_dict('records')[:5]}")
     order = {v: i for i, v in enumerate(dict.fromkeys(df["variant"]))}
     df = df.assign(_o=df["variant"].map(order)).sort_values(["_o", "v_kmh", "lam", "seed"], kind="stable")
-    df = df[RUN_COLUMNS].reset_index(drop=True)
+    df = df[list(tables.SENSITIVITY_RUN.columns)].reset_index(drop=True)
     df["seed"] = df["seed"].astype(np.int64)
     df["n"] = df["n"].astype(np.int64)
     return df
@@ -303,7 +295,7 @@ def summarise(table: pd.DataFrame, targets=PAPER_TARGETS) -> pd.DataFrame:
         for r in fidelity.surface_summary(cells).itertuples():
             rows.append(_row(variant, desc, r.v_kmh, r.lam, f"surface_{r.quantity}", r.value, np.nan, r.n_cells,
                              SURFACE_SUMMARY))
-    df = pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
+    df = pd.DataFrame(rows, columns=list(tables.SENSITIVITY_SUMMARY.columns))
     df["n_seeds"] = df["n_seeds"].astype(np.int64)
     return df
 
