@@ -178,18 +178,12 @@ def _short_waves(args):
                       z_column=args.z_column, x_column=args.x_column, unit=args.unit)
 
 
-def _completion(args, spec, cfg, short_waves, from_m, length):
-    """The part added to the stretch from ``from_m`` (:func:`vtdaf.inspection.short_waves.added_part`)."""
-    from vtdaf.inspection.line_profile import WINDOW_M
+def _read_short_record(args, path):
+    """The short-wave record of ``--short-record``, read with the record's columns and unit."""
     from vtdaf.inspection.records import read_record
-    from vtdaf.inspection.short_waves import added_part
 
-    short = None
-    if short_waves.record is not None:
-        short = read_record(short_waves.record, x_column=args.x_column, z_column=args.z_column, unit=args.unit,
-                            spacing_tolerance=args.spacing_tolerance, max_gap_m=args.max_gap_m)
-    return added_part(spec, cfg, short_waves, from_m=from_m, length_m=length, stretch=0, realisation=0,
-                      window_m=WINDOW_M, short_record=short)
+    return read_record(path, x_column=args.x_column, z_column=args.z_column, unit=args.unit,
+                       spacing_tolerance=args.spacing_tolerance, max_gap_m=args.max_gap_m)
 
 
 def _completion_words(c) -> str:
@@ -228,7 +222,6 @@ def _cmd_scenario(args) -> int:
         peaks_table,
         scenario_id,
     )
-    from vtdaf.model.naming import record_scenario_id
     from vtdaf.model.simulate import build_model
     from vtdaf.stats.scenario_fit import run_scenario
 
@@ -257,40 +250,26 @@ def _cmd_scenario(args) -> int:
         res = run_scenario(model, v, lam, seed)
         scen = {"v_kmh": v, "lam": lam, "seed": seed}
     else:
-        from vtdaf.inspection.line_profile import WINDOW_M, stretch_for_model, stretch_lambda
+        from vtdaf.inspection.record_stretch import record_stretch
         from vtdaf.stats.scenario_fit import run_on_profile
 
-        rec = spec.record
-        from_m = float(rec.x_m[0]) if args.from_m is None else float(args.from_m)
-        length = model.track.length_m
-        eta = stretch_for_model(spec.z_m, rec.x_m, rec.dx_m, from_m, length, cfg.irregularity.dx_m)
-        reach = spec.band_m[1]
-        if spec.filtered and (from_m - rec.x_m[0] < reach or rec.x_m[-1] - (from_m + length) < reach):
-            print(f"vtdaf: warning: the stretch {from_m:g}-{from_m + length:g} m lies within {reach:g} m (the band's "
-                  f"longest wavelength) of the record's end, where the band-limiting filter's end transients "
-                  f"remain; start it at least {reach:g} m inside the record (--from-m), or use --no-filter",
-                  file=log)
-        est = stretch_lambda(spec, from_m + 0.5 * length, WINDOW_M)
-        sid = record_scenario_id(v, Path(rec.path).stem, from_m)
-        completion = None
-        record_eta = eta
-        if short_waves is not None:
-            completion = _completion(args, spec, cfg, short_waves, from_m, length)
-            eta = eta + completion.added_m
-            sid = f"{sid}_completed"
-            print(f"vtdaf: completed below {spec.band_m[0]:g} m: {_completion_words(completion)}", file=log)
-        print(f"vtdaf: running {sid}: the record from {from_m:g} m under the {length:g} m track "
+        short = None
+        if short_waves is not None and short_waves.record is not None:
+            short = _read_short_record(args, short_waves.record)
+        stretch = record_stretch(spec, cfg, model.track.length_m, args.from_m, short_waves=short_waves,
+                                 short_record=short)
+        for w in stretch.warnings:
+            print(f"vtdaf: warning: {w}", file=log)
+        sid, est, length = stretch.label(v), stretch.estimate, stretch.length_m
+        if stretch.completion is not None:
+            print(f"vtdaf: completed below {spec.band_m[0]:g} m: {_completion_words(stretch.completion)}", file=log)
+        print(f"vtdaf: running {sid}: the record from {stretch.from_m:g} m under the {length:g} m track "
               f"({cfg.solver.run_length_m:g} m at {v:g} km/h, dt = {cfg.solver.dt_s:g} s, reference: "
               f"{cfg.daf.reference}); its lambda around the stretch {est.lam:.4g} [{est.lam_low:.4g}, "
               f"{est.lam_high:.4g}]", file=log)
-        res = run_on_profile(model, v, eta, label=sid, lam=est.lam)
+        res = run_on_profile(model, v, stretch.eta_m, label=sid, lam=est.lam)
         lam, seed = res.lam, res.seed
-        scen = {"v_kmh": v, "record": rec.path, "from_m": from_m, "lam": est.lam, "lam_ci": [est.lam_low, est.lam_high],
-                "filtered": spec.filtered, "band_m": list(spec.band_m)}
-        if completion is not None:
-            scen["completion"] = {"level": completion.level, "level_lam": completion.level_lam,
-                                  "seed": completion.seed, "source": completion.source,
-                                  "added_rms_mm": float(np.sqrt(np.mean(completion.added_m ** 2))) * 1e3}
+        scen = stretch.scenario(v)
     summary = res.summary()
     if spec is not None:
         summary.update({"record": spec.record.path, "from_m": scen["from_m"], "lam_ci": scen["lam_ci"]})
@@ -310,11 +289,7 @@ def _cmd_scenario(args) -> int:
         if spec is not None:  # the profile the car ran over: the record's part and what completion added
             import pandas as pd
 
-            added = np.zeros_like(eta) if completion is None else completion.added_m
-            x = cfg.irregularity.dx_m * np.arange(eta.size)
-            prof = pd.DataFrame({"stretch": np.zeros(eta.size, dtype=np.int64),
-                                 "realisation": np.zeros(eta.size, dtype=np.int64), "x_m": x,
-                                 "record_x_m": from_m + x, "record_eta_m": record_eta, "added_m": added, "eta_m": eta})
+            prof = pd.DataFrame(stretch.profile_columns(cfg.irregularity.dx_m))
             written.append((out / "profiles" / f"{sid}.parquet", prof, tables.SITE_PROFILES))
         for p, df, table in written:
             io.write_table(df, p, table, config=cfg, scenario=scen)
