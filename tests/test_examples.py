@@ -5,6 +5,7 @@ environment inherited); the numbers it prints are then checked against the libra
 example is run too; it only needs a docstring saying how to run it, and a checker below if it prints numbers.
 """
 
+import json
 import re
 import subprocess
 import sys
@@ -27,6 +28,27 @@ def run_example(path: Path, *args, cwd) -> str:
     return r.stdout
 
 
+def scenario_in_a_process(v_kmh: float, lam: float, seed: int) -> dict:
+    """The summary of one scenario of config.yaml as the library computes it, in a process of its own as the
+    example runs in.  The test process may run numpy with other BLAS threads than the processes it starts
+    (tests/conftest.py sets one thread for those; with ``-n 0`` this process loaded numpy before that), and
+    threaded BLAS sums round differently in the last digits: two processes alike give the same bits."""
+    code = f"""
+import json
+from vtdaf.model.params import load_config
+from vtdaf.model.simulate import build_model
+from vtdaf.stats.scenario_fit import run_scenario
+
+res = run_scenario(build_model(load_config({str(CONFIG)!r})), v_kmh={v_kmh!r}, lam={lam!r}, seed={seed!r})
+s = res.summary()
+print(json.dumps({{k: float(s[k]) for k in ("n", "mean", "sd", "mu", "beta")}} | {{"fit_mu": float(res.fit.mu),
+                  "fit_beta": float(res.fit.beta)}}))
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
 def number(text: str, label: str) -> float:
     m = re.search(rf"^{re.escape(label)}\s+([-+0-9.eE]+)", text, flags=re.M)
     assert m, f"no line starting {label!r} in:\n{text}"
@@ -34,11 +56,7 @@ def number(text: str, label: str) -> float:
 
 
 def check_one_scenario(out: str, tmp_path) -> None:
-    from vtdaf.model.params import load_config
-    from vtdaf.stats.scenario_fit import run_scenario
-    from vtdaf.model.simulate import build_model
-
-    s = run_scenario(build_model(load_config(CONFIG)), 400.0, 0.632, 0).summary()
+    s = scenario_in_a_process(400.0, 0.632, 0)
     assert number(out, "DAF sample size") == s["n"] > 500
     for label, key in (("DAF mean", "mean"), ("DAF s.d.", "sd"), ("Gumbel mu", "mu"), ("Gumbel beta", "beta")):
         assert number(out, label) == pytest.approx(s[key], rel=1e-9), label
@@ -145,10 +163,6 @@ def test_the_readmes_python_example_runs_and_prints_the_scenarios_fit(tmp_path):
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     mu, beta = (float(x) for x in r.stdout.split()[:2])
-    from vtdaf.model.params import load_config
-    from vtdaf.model.simulate import build_model
-    from vtdaf.stats.scenario_fit import run_scenario
-
-    res = run_scenario(build_model(load_config(CONFIG)), v_kmh=400, lam=0.632, seed=0)
-    assert mu == pytest.approx(res.fit.mu, rel=1e-12) and beta == pytest.approx(res.fit.beta, rel=1e-12)
+    ref = scenario_in_a_process(400, 0.632, 0)
+    assert mu == pytest.approx(ref["fit_mu"], rel=1e-12) and beta == pytest.approx(ref["fit_beta"], rel=1e-12)
     assert 1.05 < mu < 1.4 and 0.03 < beta < 0.3
