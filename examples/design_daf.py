@@ -1,4 +1,7 @@
-"""A design DAF for a line: the predictor of paper Eqs. 25-27 with the paper's printed coefficients.
+"""A design DAF for a line
+=======================
+
+The predictor of paper Eqs. 25-27 with the paper's printed coefficients.
 
 Shows: ``vtdaf.inspection.design.design_daf`` for a point track quality λ (Eq. 25), for a line whose λ is
 only known to lie in an interval (Eq. 27; [0, 1) is the total probability of Eq. 26), and for a λ read
@@ -6,7 +9,7 @@ from a management value of Table 7 (``vtdaf.inspection.management.lambda_of_mana
 the track's critical speed (``vtdaf.model.critical_speed``) and the warnings for the speeds.  No dynamic
 run is needed; this is what ``vtdaf predict ... --coefficients paper`` prints.
 
-Run from anywhere (the repository's config.yaml gives the track):
+Run from anywhere (the repository's config.yaml gives the track)::
 
     python examples/design_daf.py
 
@@ -51,6 +54,9 @@ def main() -> None:
         for w in dict.fromkeys(answer.warnings):  # each warning once
             print(f"  warning: {w}")
 
+
+# %%
+# The script's entry point; below it, what it printed when the guide was built.
 
 if __name__ == "__main__":
     main()

@@ -1,4 +1,7 @@
-"""One scenario from Python: the car over one irregularity sample, and the DAF statistics of the result.
+"""One scenario from Python
+========================
+
+The car over one irregularity sample, and the DAF statistics of the result.
 
 Shows: reading the config (``vtdaf.model.params.load_config``, with optional overrides), building the
 vehicle-track model once (``vtdaf.model.simulate.build_model``) and running one scenario (v, λ, seed) with
@@ -6,7 +9,7 @@ vehicle-track model once (``vtdaf.model.simulate.build_model``) and running one 
 DAF sample of paper Eq. 11 and its Gumbel fit.  This is what ``vtdaf scenario`` does (add ``--out DIR``
 there to write the Parquet tables).
 
-Run from anywhere (the repository's config.yaml is used):
+Run from anywhere (the repository's config.yaml is used)::
 
     python examples/one_scenario.py                        # 400 km/h, λ = 0.632, seed 0
     python examples/one_scenario.py --speed 300 --lam 0.99 --set subgrade.stiffness_N_m2=2.0e8
@@ -61,6 +64,10 @@ def main() -> None:
     # The DAF sample itself is a DataFrame: one row per (fastener, bogie) of the DAF stretch.
     print(res.daf.groupby("bogie")["daf"].agg(["count", "mean", "max"]).to_string())
 
+
+# %%
+# The script's entry point.  This example is not run when the guide is built (one dynamic run takes 11 s,
+# and the numba kernels compile first in a fresh checkout): run it to see what it prints.
 
 if __name__ == "__main__":
     main()

@@ -1,10 +1,13 @@
-"""Reading vtdaf's Parquet tables with pandas: the data, the unit of every column and the metadata.
+"""Reading vtdaf's tables
+======================
+
+vtdaf's Parquet tables read with pandas: the data, the unit of every column and the metadata.
 
 Shows: ``pandas.read_parquet`` on a vtdaf table, the units and the ``vtdaf`` metadata key read with
 pyarrow alone (no vtdaf needed to read a table), and the same through ``vtdaf.io`` (``read_table`` with a
 check of the table's kind, ``read_units``, ``read_metadata``, ``describe_table`` as ``vtdaf inspect``).
 
-Run from anywhere:
+Run from anywhere::
 
     python examples/read_tables.py                  # makes one irregularity sample's tables, then reads them
     python examples/read_tables.py results/daf      # any tables: a folder (searched for *.parquet) or files
@@ -88,6 +91,10 @@ def main() -> None:
         print()
         print(io.describe_table(paths[0], n_rows=3))  # what `vtdaf inspect FILE` prints
 
+
+# %%
+# The script's entry point; below it, what it printed when the guide was built (without arguments: one
+# irregularity sample's tables, written to a temporary folder and read back).
 
 if __name__ == "__main__":
     main()

@@ -1,4 +1,7 @@
-"""Write the SYNTHETIC targets the `calibration` target's example fits: targets.csv.
+"""Making the synthetic calibration targets
+========================================
+
+Write the SYNTHETIC targets the `calibration` target's example fits: targets.csv.
 
 These are not measurements.  vtdaf made them itself, on the paper's track (vtdaf's built-in defaults, the
 values of config.yaml) with two keys moved to known values,
@@ -25,7 +28,7 @@ then do not matter (a record is one passage whatever the seed).
 
 vtdaf ships no overlay fitted to the paper's printed results; this example is synthetic.
 
-Run from anywhere (it writes beside itself unless given a path):
+Run from anywhere (it writes beside itself unless given a path)::
 
     python examples/calibration/make_targets.py                 # examples/calibration/targets.csv
     python examples/calibration/make_targets.py /tmp/other.csv

@@ -1,4 +1,7 @@
-"""Write the small measured-looking record the `site` target's example runs over: example_record.csv.
+"""Making the example record
+=========================
+
+Write the small measured-looking record the `site` target's example runs over: example_record.csv.
 
 A 3 km vertical profile sampled every 0.25 m (the step of a track-recording car), of λ = 0.6 on its first
 half and λ = 0.95 on its second, joined smoothly.  It is one Gaussian sample of vtdaf's generator
@@ -10,7 +13,7 @@ the profile's local spectrum is exactly Eq. 7's at λ = 0.6 before 1450 m and at
 no step at the join.  Columns: ``position_m`` [m] from 0, ``profile_mm`` [mm] rounded to 4 decimals.  The
 same seed gives the same bytes.
 
-Run from anywhere (it writes beside itself unless given a path):
+Run from anywhere (it writes beside itself unless given a path)::
 
     python examples/site/make_record.py                 # examples/site/example_record.csv
     python examples/site/make_record.py /tmp/other.csv
