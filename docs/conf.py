@@ -113,9 +113,10 @@ html_static_path = []
 
 # --- The gallery of examples (sphinx-gallery) ---------------------------------------------------------------
 # Every script under examples/ gets a page (its docstring, its code).  Only the fast ones are executed at the
-# build, their printed output shown under the code: together about 6 s here (design_daf 2.3 s, measured_record
-# 2.1 s, read_tables 1.8 s, each as `python examples/NAME.py`, 2026-12-18).  one_scenario.py takes 11 s with a
-# warm numba cache and 20-30 s more with a cold one (CI builds the docs from a fresh clone), and the two
+# build, their printed output shown under the code: design_daf 2.3 s, measured_record 2.1 s, read_tables 1.8 s
+# as `python examples/NAME.py`, most of it imports, and 0.05-0.08 s each inside the build, whose process has
+# imported vtdaf for autodoc (docs/sg_execution_times.rst; 2026-12-18).  one_scenario.py takes 9 s inside the
+# build with numba's cache warm and 31 s with it cold (CI builds the docs from a fresh clone), and the two
 # scripts that remake the shipped data (site/make_record.py, calibration/make_targets.py) write into
 # examples/: these are shown without running.  None reads results of a workflow run (design_daf.py computes
 # the λ of its management value when results/tables/table7_management.parquet is absent).

@@ -66,8 +66,8 @@ def main() -> None:
 
 
 # %%
-# The script's entry point.  This example is not run when the guide is built (one dynamic run takes 11 s,
-# and the numba kernels compile first in a fresh checkout): run it to see what it prints.
+# The script's entry point.  This example is not run when the guide is built (one dynamic run takes about
+# 10 s, and the numba kernels compile first in a fresh checkout): run it to see what it prints.
 
 if __name__ == "__main__":
     main()
