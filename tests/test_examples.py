@@ -153,13 +153,16 @@ def test_example(path, tmp_path):
 
 
 def test_the_readmes_python_example_runs_and_prints_the_scenarios_fit(tmp_path):
-    """README, "From Python": the block runs from the repository's root as written, and prints the Gumbel
-    μ and β of the 400 km/h, λ = 0.632, seed 0 scenario (the same numbers as one_scenario.py checks)."""
+    """README, "Set up and run": the block runs from the repository's root as written, and prints the Gumbel
+    μ and β of the 400 km/h, λ = 0.632, seed 0 scenario (the same numbers as one_scenario.py checks).  The
+    guide's page of one scenario (docs/guide/scenario.md, "From Python") shows the same block."""
     text = (REPO / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
     assert blocks, "the README has no Python example"
     code = blocks[0]
     assert "run_scenario" in code
+    guide = re.findall(r"```python\n(.*?)```", (REPO / "docs/guide/scenario.md").read_text(), flags=re.S)
+    assert guide and guide[0] == code, "docs/guide/scenario.md's Python block is not the README's"
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     mu, beta = (float(x) for x in r.stdout.split()[:2])
