@@ -31,10 +31,14 @@ DOCS = Path(__file__).resolve().parent
 # page that no longer imports, and an example renamed a page in no toctree (errors under -W).
 for generated in ("_autosummary", "auto_examples"):
     shutil.rmtree(DOCS / generated, ignore_errors=True)
-for generated in (*DOCS.glob("_room_*.rst"), DOCS / "sg_execution_times.rst"):
+for generated in (*DOCS.glob("_room_*.rst"), DOCS / "sg_execution_times.rst", DOCS / "_tables.md"):
     generated.unlink(missing_ok=True)
 
 import vtdaf  # noqa: E402
+import vtdaf.tables  # noqa: E402
+
+# --- The tables and their columns (docs/tables.md includes this), from the package's one declaration of them
+(DOCS / "_tables.md").write_text(vtdaf.tables.markdown(level=3))
 
 
 # --- The API reference by room (docs/api.rst) ---------------------------------------------------------------
@@ -75,7 +79,7 @@ extensions = [
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
 # The room lists are included into api.rst, not pages of their own.
-exclude_patterns = ["_build", "requirements.txt", "**/__pycache__", "_room_*.rst"]
+exclude_patterns = ["_build", "requirements.txt", "**/__pycache__", "_room_*.rst", "_tables.md"]
 templates_path = ["_templates"]
 
 # The API reference: one page per module (docs/_templates/autosummary/module.rst), every public class,

@@ -504,11 +504,12 @@ def of_kind(kind: str) -> Table:
         raise KeyError(f"no table of kind {kind!r}; the kinds are {', '.join(sorted(TABLES))}") from None
 
 
-def markdown() -> str:
-    """The list of tables as Markdown (the guide's page "Tables and their columns")."""
+def markdown(level: int = 2) -> str:
+    """The list of tables as Markdown, a section of heading ``level`` per table (the guide's page "Tables and
+    their columns")."""
     out = []
     for t in TABLES.values():
-        out += [f"## `{t.kind}`", "", t.doc, ""]
+        out += [f"{'#' * level} `{t.kind}`", "", t.doc, ""]
         where = f"`{RESULTS}/{t.path}`" if t.path else "not in the results folder"
         out += [f"- **Where:** {where}" + (f"; written by `{t.writer}`" if t.writer else ""),
                 f"- **Keys:** {', '.join(f'`{k}`' for k in t.keys) or '-'}", "",
