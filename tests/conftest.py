@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 from vtdaf.model import kernels as dyn
-from vtdaf.model import params
+from vtdaf.model import config as model_config
 from vtdaf.model import simulate as sim
 
 
@@ -42,7 +42,7 @@ def _engine_cfg(n_slabs=9, start_offset_m=22.0, run_length_m=24.0, **sections):
     solver = over.setdefault("solver", {})
     solver.setdefault("start_offset_m", start_offset_m)
     solver.setdefault("run_length_m", run_length_m)
-    return params.load_config(overrides=over)
+    return model_config.load_config(overrides=over)
 
 
 def _kernel_run(model, v_kmh, duration_s, state, *, dt=1e-4, track_mode=dyn.TRACK_FULL,

@@ -27,7 +27,8 @@ from vtdaf import workflow_support as ws
 from vtdaf.calibration.fit import config_values
 from vtdaf.calibration.targets import read_targets, targets_hash
 from vtdaf.io import read_metadata, read_units
-from vtdaf.model.params import ConfigError, load_config
+from vtdaf.model.params import ConfigError
+from vtdaf.model.config import load_config
 
 from workflow_helpers import SCHEMA, merge_config, needs_snakemake, snakemake
 
@@ -190,7 +191,7 @@ import pandas as pd
 from vtdaf.calibration.fit import nested
 from vtdaf.calibration.predictions import predict
 from vtdaf.calibration.targets import Target
-from vtdaf.model.params import load_config
+from vtdaf.model.config import load_config
 
 config, small, out, specs, truth = sys.argv[1], sys.argv[2], sys.argv[3], json.loads(sys.argv[4]), json.loads(sys.argv[5])
 cfg = load_config(config, overlays=[small], overrides=nested(truth))
@@ -204,7 +205,7 @@ DIRECT = """
 import json, sys
 from vtdaf.calibration.predictions import predict
 from vtdaf.calibration.targets import read_targets
-from vtdaf.model.params import load_config
+from vtdaf.model.config import load_config
 
 config, targets, seeds, *overlays = sys.argv[1:]
 cfg = load_config(config, overlays=overlays)

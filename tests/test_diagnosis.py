@@ -13,6 +13,7 @@ import pytest
 from vtdaf.model import diagnosis as dg
 from vtdaf import io
 from vtdaf.model import params
+from vtdaf.model import config as model_config
 from vtdaf.model.kernels import VEH_G_HERTZ, VEH_MW
 from vtdaf.model.simulate import build_model, run_dynamic
 from vtdaf.model.system import rail_load_vector, static_solve, subgrade_stress_readout
@@ -20,7 +21,7 @@ from vtdaf.model.vehicle import hertz_stiffness, suspension_matrices, uncoupled_
 
 
 def _small_model(**solver):
-    return build_model(params.load_config(overrides={
+    return build_model(model_config.load_config(overrides={
         "track": {"n_slabs": 12}, "solver": {"start_offset_m": 22.0, "run_length_m": 24.0, **solver}}))
 
 
@@ -31,7 +32,7 @@ def small():
 
 @pytest.fixture(scope="module")
 def paper():
-    return build_model(params.load_config())
+    return build_model(model_config.load_config())
 
 
 # --------------------------------------------------------------------------- the frequency solve
@@ -233,10 +234,10 @@ def test_spectra_of_a_sinusoid_on_a_trend():
 
 
 def test_irregularity_band_maps_an_open_band_to_four_samples():
-    ir = params.load_config(overrides={"irregularity": {"wavelength_min_m": 2.0}}).irregularity
+    ir = model_config.load_config(overrides={"irregularity": {"wavelength_min_m": 2.0}}).irregularity
     assert dg.irregularity_band_m(ir) == (2.0, 200.0)
     try:
-        ir = params.load_config(overrides={"irregularity": {"wavelength_min_m": 0.0, "dx_m": 0.025}}).irregularity
+        ir = model_config.load_config(overrides={"irregularity": {"wavelength_min_m": 0.0, "dx_m": 0.025}}).irregularity
     except params.ConfigError:
         pytest.skip("this config does not take wavelength_min_m = 0")
     assert dg.irregularity_band_m(ir) == (pytest.approx(0.1), 200.0)

@@ -9,7 +9,8 @@ import pytest
 from vtdaf import io, tables
 from vtdaf.inspection import management as mg
 from vtdaf.stats import predictor as pr
-from vtdaf.model.params import from_dict, reading_summary
+from vtdaf.model.params import from_dict
+from vtdaf.model.config import reading_summary
 
 PAPER = pr.PredictorCoefficients.paper()
 

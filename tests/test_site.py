@@ -22,7 +22,8 @@ import yaml
 from vtdaf import workflow_support as ws
 from vtdaf.inspection import site
 from vtdaf.io import read_metadata, read_units
-from vtdaf.model.params import ConfigError, load_config
+from vtdaf.model.params import ConfigError
+from vtdaf.model.config import load_config
 
 from workflow_helpers import SCHEMA, merge_config, needs_snakemake, snakemake
 
@@ -223,7 +224,7 @@ import sys
 import numpy as np
 from vtdaf.inspection.line_profile import record_spectrum, stretch_for_model
 from vtdaf.inspection.records import read_record
-from vtdaf.model.params import load_config
+from vtdaf.model.config import load_config
 from vtdaf.model.simulate import build_model
 from vtdaf.stats.scenario_fit import run_on_profile
 
@@ -392,7 +393,7 @@ def test_the_default_target_runs_no_site_rule(tmp_path):
 DIRECT_ETA = """
 import sys
 import numpy as np
-from vtdaf.model.params import load_config
+from vtdaf.model.config import load_config
 from vtdaf.model.simulate import build_model
 from vtdaf.stats.scenario_fit import run_on_profile
 

@@ -7,7 +7,8 @@ import pytest
 from vtdaf import paper
 from vtdaf.model import irregularity as irr
 from vtdaf.model import spectra
-from vtdaf.model.params import ConfigError, from_dict, reading_summary
+from vtdaf.model.params import ConfigError, from_dict
+from vtdaf.model.config import reading_summary
 from vtdaf.model.scenario import irregularity
 
 

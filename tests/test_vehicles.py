@@ -7,10 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from vtdaf.cli import _parse_set
+from vtdaf.model.config import parse_set
 from vtdaf.model import vehicles
-from vtdaf.model.params import (SPEC, ConfigError, check_physical, defaults, from_dict, load_config,
-                                merge_overrides, train_track)
+from vtdaf.model.params import SPEC, ConfigError, defaults, from_dict, merge_overrides, train_track
+from vtdaf.model.physical_checks import check_physical
+from vtdaf.model.config import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -134,7 +135,7 @@ def test_preset_layers():
     assert from_dict(later).vehicle.bogie_mass_kg == 9999.0 and from_dict(later).vehicle.preset == "crh3"
     # from_dict and --set name it the same way.
     assert from_dict({"vehicle": {"preset": "crh2"}}).vehicle.car_body_mass_kg == crh2.car_body_mass_kg
-    cfg = load_config(ROOT / "config.yaml", overrides=_parse_set(["vehicle.preset=crh2"]))
+    cfg = load_config(ROOT / "config.yaml", overrides=parse_set(["vehicle.preset=crh2"]))
     assert cfg.vehicle.secondary_stiffness_N_m == crh2.secondary_stiffness_N_m
 
 
@@ -216,7 +217,7 @@ def test_cli_refuses_with_exit_2(tmp_path, setting, fragment):
 
 def test_the_reading_names_another_preset_not_its_keys():
     """A run's reading line names the vehicle preset, not its values as readings of Table 1."""
-    from vtdaf.model.params import reading_summary
+    from vtdaf.model.config import reading_summary
 
     assert reading_summary(from_dict()).endswith("; default reading")
     line = reading_summary(from_dict({"vehicle": {"preset": "crh2"}}))

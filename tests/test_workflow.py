@@ -222,7 +222,7 @@ def test_vector_formats_are_written_beside_the_same_pngs(small_runs, tmp_path):
 
 def test_every_parquet_has_metadata_and_units(small_runs):
     from vtdaf import __version__
-    from vtdaf.model.params import load_config
+    from vtdaf.model.config import load_config
 
     files = sorted((small_runs["2"] / "results").rglob("*.parquet"))
     assert len(files) > 100

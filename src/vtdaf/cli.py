@@ -11,7 +11,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from vtdaf import tables
 
@@ -45,37 +44,16 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"vtdaf: error: {message}\n")
 
 
-def _parse_set(items: list[str]) -> dict:
-    """``--set section.key=value`` pairs as a nested dict (values parsed as YAML scalars)."""
-    out: dict = {}
-    for item in items or []:
-        if "=" not in item or "." not in item.split("=", 1)[0]:
-            raise ValueError(f"--set expects section.key=value, got {item!r}")
-        key, value = item.split("=", 1)
-        sec, name = key.split(".", 1)
-        parsed = yaml.safe_load(value)
-        if isinstance(parsed, str):  # YAML 1.1 reads 5e-4 (no dot) as a string
-            try:
-                parsed = float(parsed)
-            except ValueError:
-                pass
-        out.setdefault(sec, {})[name] = parsed
-    return out
-
-
 def _config(args):
-    from vtdaf.model.params import load_config
+    """The command's config and the file it came from (:func:`vtdaf.model.config.layered_config`)."""
+    from vtdaf.model.config import layered_config
 
-    path = args.config
-    if path is None and Path("config.yaml").exists():
-        path = "config.yaml"
-    cfg = load_config(path, overrides=_parse_set(args.set), overlays=args.configfile or ())
-    return cfg, path
+    return layered_config(args.config, args.configfile, args.set)
 
 
 def _config_source(cfg, path, args) -> dict:
-    """The ``config`` entry of a command's JSON (:func:`vtdaf.model.params.config_source`)."""
-    from vtdaf.model.params import config_source
+    """The ``config`` entry of a command's JSON (:func:`vtdaf.model.config.config_source`)."""
+    from vtdaf.model.config import config_source
 
     return config_source(cfg, path, args.configfile or (), args.set or ())
 
@@ -215,7 +193,8 @@ def _say_notes(spec, log) -> None:
 
 def _cmd_scenario(args) -> int:
     from vtdaf import io, tables
-    from vtdaf.model.params import check_physical, reading_summary
+    from vtdaf.model.physical_checks import check_physical
+    from vtdaf.model.config import reading_summary
     from vtdaf.model.scenario import (
         check_scenario,
         history_table,
@@ -410,7 +389,7 @@ def _parse_management(text: str) -> tuple[str, float]:
 
 def _cmd_predict(args) -> int:
     from vtdaf.model.critical_speed import track_critical_speed
-    from vtdaf.model.params import reading_summary
+    from vtdaf.model.config import reading_summary
     from vtdaf.inspection.design import (
         check_lam,
         check_lam_range,
@@ -474,7 +453,7 @@ def _predict_profile(args, speeds, p, coef, cfg, path, source) -> int:
     from vtdaf.inspection.line_profile import LAM_FITTED_MAX
     from vtdaf.inspection.lambda_fit import estimate, octave_estimates, shape_test, tapered_periodogram
     from vtdaf.model.critical_speed import track_critical_speed
-    from vtdaf.model.params import reading_summary
+    from vtdaf.model.config import reading_summary
 
     _check_level(args)
     spec = _record(args, cfg, args.profile, fitted=True)
@@ -531,19 +510,12 @@ def _predict_profile(args, speeds, p, coef, cfg, path, source) -> int:
 
 
 def calibration_config(args):
-    """``make_cfg(values)`` for a calibration: the user's config (``--config``, overlays, ``--set``) with
-    ``{"sec.key": value}`` put over it; and the config itself with its path."""
-    from vtdaf.calibration.fit import nested
-    from vtdaf.model.params import load_config, merge_overrides
+    """``make_cfg(values)`` for a calibration (:func:`vtdaf.model.config.config_maker`), the config itself and
+    its path."""
+    from vtdaf.model.config import config_maker
 
     cfg, path = _config(args)
-    fixed = _parse_set(args.set)
-
-    def make_cfg(values: dict):
-        return load_config(path, overrides=merge_overrides(fixed, nested(values)) if values else fixed or None,
-                           overlays=args.configfile or ())
-
-    return make_cfg, cfg, path
+    return config_maker(path, args.configfile, args.set), cfg, path
 
 
 def _cmd_calibrate(args) -> int:

@@ -2,7 +2,7 @@
 scenario grid's file names, and small adapters between the per-stage Parquet tables and the library.
 
 The JSON schema of the model sections is generated here from :data:`vtdaf.model.params.SPEC`, so that the
-workflow's validation and :func:`vtdaf.model.params.load_config` can never disagree about a key, a unit or a range;
+workflow's validation and :func:`vtdaf.model.config.load_config` can never disagree about a key, a unit or a range;
 only the workflow's own sections (grid, realisations, figures) are written by hand, in
 ``workflow/schemas/config.schema.yaml``.
 
@@ -25,7 +25,8 @@ import yaml
 # The grid's names, re-exported for the Snakefile and the scripts (ws.scenario_id, ws.WILDCARD_PATTERNS, ...).
 from vtdaf.model.naming import (WILDCARD_PATTERNS, check_scenario, monitored_fasteners, number_name,  # noqa: F401
                                 sample_name, scenario_id)
-from vtdaf.model.params import SPEC, WORKFLOW_SECTIONS, ConfigError, ModelConfig, Param, from_dict
+from vtdaf.model.params import SPEC, ConfigError, ModelConfig, Param, from_dict
+from vtdaf.model.config import WORKFLOW_SECTIONS
 from vtdaf.model.vehicles import DEFAULT_VEHICLE, VEHICLE_KEYS
 
 # --- file names of the scenario grid: vtdaf.model.naming (light, no numba) ------------------------------
@@ -597,7 +598,7 @@ def write_run_manifest(config: dict, path, repo_dir) -> Path:
 
     from vtdaf import __version__
     from vtdaf.io import atomic_write
-    from vtdaf.model.params import reading_summary
+    from vtdaf.model.config import reading_summary
 
     def git(*args):
         try:

@@ -178,10 +178,11 @@ def site_profile_names(record):
     """The profile runs of a record (``stretch007``, or ``stretch007_r02`` when completed), read from its
     checkpoint's runs table once it has run."""
     from vtdaf.inspection.site import profile_name
+    from vtdaf import tables
     from vtdaf.io import read_columns
 
     table = checkpoints.site_stretches.get(record=record).output.realisations
-    ks, rs = read_columns(table, ["stretch", "realisation"], kind="site_realisations")
+    ks, rs = read_columns(table, ["stretch", "realisation"], tables.SITE_REALISATIONS)
     return [profile_name(k, r, SITE_SHORT_WAVES["enabled"]) for k, r in zip(ks, rs)]
 
 

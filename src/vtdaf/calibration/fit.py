@@ -37,8 +37,9 @@ import numpy as np
 
 from vtdaf.calibration.predictions import Predictions, RecordCache, predict
 from vtdaf.calibration.targets import Target
+from vtdaf.model.config import nested
 
-__all__ = ["FreeKey", "config_values", "parse_free", "CalibrationResult", "calibrate", "RESIDUAL_WARN_SD", "nested"]
+__all__ = ["FreeKey", "config_values", "parse_free", "CalibrationResult", "calibrate", "RESIDUAL_WARN_SD"]
 
 #: Stopping tolerances of the optimiser: relative step in the free keys scaled to their bounds (1e-4 of a
 #: bound-to-bound range: far below any standard error a site's targets give) and relative change of chi².
@@ -76,15 +77,6 @@ class FreeKey:
     def dx_du(self, x: float) -> float:
         """d(value)/d(scaled coordinate) at ``x``."""
         return x * (math.log(self.high) - math.log(self.low)) if self.log else self.high - self.low
-
-
-def nested(values: dict[str, float]) -> dict:
-    """``{"sec.key": v}`` as ``{"sec": {"key": v}}`` (the form of config overrides)."""
-    out: dict = {}
-    for k, v in values.items():
-        sec, name = k.split(".", 1)
-        out.setdefault(sec, {})[name] = v
-    return out
 
 
 def config_values(cfg, keys) -> dict[str, float]:

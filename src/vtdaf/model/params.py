@@ -1,4 +1,4 @@
-"""Model parameters: one declarative table, typed objects, validation and physical-sense checks.
+"""Model parameters: one declarative table, typed objects and their validation.
 
 Every physical value of the paper's Tables 1-3 is declared once in :data:`SPEC` with its unit, its allowed
 range, the value the paper prints and, where that differs, the default we use and why.  ``config.yaml`` (and
@@ -22,11 +22,8 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, fields
-from pathlib import Path
 from types import SimpleNamespace
 from typing import Any, Callable
-
-import yaml
 
 from vtdaf import paper
 from vtdaf.model.spectra import DEFAULT_SPECTRUM, spectrum_names
@@ -92,7 +89,7 @@ SPEC: dict[str, dict[str, Param]] = {
         # where high-speed primary springs deflect a few centimetres; CRH380A-type bogies are modelled with
         # 1.176 MN/m per axle box in the Chinese literature (a lost digit). We default to 1.176e6 N/m
         # (static deflection 5.2 cm; the crh380a_m2 preset); 1.176e5 stays selectable and is flagged by
-        # check_physical().
+        # vtdaf.model.physical_checks.check_physical().
         "primary_stiffness_N_m": _pos(_V.primary_stiffness_N_m, "N/m", "Primary suspension stiffness per axle box (Table 1 K_pz)",
                                       paper=_T1["primary_stiffness_N_m"]),
         "primary_damping_N_s_m": _nonneg(_V.primary_damping_N_s_m, "N s/m", "Primary suspension damping per axle box (Table 1 C_pz)"),
@@ -437,42 +434,6 @@ def from_dict(values: dict | None = None, extra_sections: tuple = ()) -> ModelCo
 
 
 # Sections of config.yaml that are not model parameters (the workflow's own); load_config ignores them.
-WORKFLOW_SECTIONS = ("grid", "realisations", "figures", "sensitivity", "output", "site", "calibration",
-                     "validation")
-
-
-def _read_model_sections(path: str | Path) -> dict:
-    """The model sections of a YAML config or overlay (workflow sections passed over)."""
-    try:
-        with open(path) as fh:
-            values = yaml.safe_load(fh) or {}
-    except FileNotFoundError:
-        raise ConfigError(f"config file not found: {path}") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"config file {path} is not valid YAML: {exc}") from None
-    if not isinstance(values, dict):
-        raise ConfigError(f"config file {path} must hold a mapping of sections")
-    return {k: v for k, v in values.items() if k not in WORKFLOW_SECTIONS}
-
-
-def load_config(path: str | Path | None = None, overrides: dict | None = None,
-                overlays: list | tuple = ()) -> ModelConfig:
-    """Read a YAML config (model sections only; workflow sections are passed over) and validate it.
-
-    ``overlays`` are further YAML files put over it in order, key by key, as ``snakemake --configfile``
-    does (e.g. ``overlays/band_2_200m.yaml``); ``overrides`` (a nested dict, ``--set``) come last.
-    """
-    values: dict = _read_model_sections(path) if path is not None else {}
-    for extra in overlays:
-        try:
-            values = merge_overrides(values, _read_model_sections(extra))
-        except ConfigError as exc:  # name the overlay whose key it is (a read error names it already)
-            raise ConfigError(str(exc) if str(extra) in str(exc) else f"{extra}: {exc}") from None
-    if overrides:
-        values = merge_overrides(merge_overrides(defaults(), values), overrides)
-    return from_dict(values)
-
-
 def _check_consistency(cfg: ModelConfig) -> None:
     """Relations between values that no single range can express."""
     s, b, f, t = cfg.slab, cfg.base, cfg.fastener, cfg.track
@@ -600,94 +561,3 @@ def train_track(cfg_or_values: ModelConfig | dict | None, cars: int) -> tuple[in
     n_slabs = max(bases * per_base, SPEC["track"]["n_slabs"].minimum)
     n_slabs = per_base * math.ceil(n_slabs / per_base)
     return int(n_slabs), (n_slabs * get("slab", "pitch_m") - run) / 2.0
-
-
-#: The keys that hold a reading of what the paper leaves unstated (docs/model-form.md), in the order
-#: :func:`reading_summary` names them.
-READING_KEYS = (("irregularity", "spectrum"), ("irregularity", "wavelength_min_m"), ("irregularity", "spectrum_statistic"),
-                ("irregularity", "coefficients"), ("irregularity", "psd_sided"), ("irregularity", "psd_unit"),
-                ("irregularity", "generation_length_m"), ("track", "layer_values"), ("track", "base_continuity"),
-                ("vehicle", "primary_stiffness_N_m"), ("contact", "hertz_formula"), ("daf", "reference"),
-                ("daf", "sigma0"))
-
-
-def config_source(cfg: ModelConfig, path: str | None, overlays=(), sets=()) -> dict:
-    """Which config a command used, as its JSON says it: the ``file`` (None: the built-in defaults), the
-    ``overlays`` put over it and the ``set`` overrides, in order, the resolved config's ``hash`` and the
-    ``reading`` of the paper it is (:func:`reading_summary`)."""
-    return {"file": None if path is None else str(path), "overlays": [str(o) for o in overlays],
-            "set": list(sets), "hash": cfg.config_hash(), "reading": reading_summary(cfg)}
-
-
-def reading_summary(cfg: ModelConfig) -> str:
-    """One line saying which reading of the paper ``cfg`` is: the irregularity band it generates, then
-    either "default reading" or every reading key (:data:`READING_KEYS`) that differs from its default,
-    e.g. ``band 2-200 m; irregularity.wavelength_min_m=2.0 (default 0.0)``."""
-    from vtdaf.model.irregularity import shortest_wavelength
-
-    ir = cfg.irregularity
-    short = shortest_wavelength(ir.wavelength_min_m, ir.dx_m)
-    band = f"band {short:g}-{ir.wavelength_max_m:g} m" + (" (Table 3 open)" if ir.wavelength_min_m == 0 else "")
-    # another vehicle preset is named, not read key by key: its values are its source's, not a reading of Table 1
-    preset = cfg.vehicle.preset
-    other_car = preset != SPEC["vehicle"]["preset"].default
-    changed = [f"{sec}.{key}={getattr(getattr(cfg, sec), key)!r} (default {SPEC[sec][key].default!r})"
-               for sec, key in READING_KEYS if getattr(getattr(cfg, sec), key) != SPEC[sec][key].default
-               and not (other_car and sec == "vehicle")]
-    car = f"; vehicle {preset}" if other_car else ""
-    return f"{band}{car}; " + ("; ".join(changed) if changed else "default reading")
-
-
-@dataclass(frozen=True)
-class PhysicalCheck:
-    """One finding of :func:`check_physical`: ``level`` is 'warning' or 'note'."""
-
-    level: str
-    key: str
-    message: str
-
-
-def static_wheel_load_N(v) -> float:
-    """Static load of one wheel of the car [N]: its whole weight shared over eight wheels."""
-    total = v.car_body_mass_kg + 2 * v.bogie_mass_kg + 4 * v.wheelset_mass_kg
-    return total * GRAVITY_M_S2 / 8.0
-
-
-def check_physical(cfg: ModelConfig) -> list[PhysicalCheck]:
-    """Plausibility checks of a parameter set, before any run.
-
-    The checks report, they do not refuse: a user may study an unusual vehicle on purpose.
-    """
-    v = cfg.vehicle
-    out: list[PhysicalCheck] = []
-    p_wheel = static_wheel_load_N(v)
-    axle = 2 * p_wheel
-    if abs(axle - v.static_axle_load_N) > 0.01 * v.static_axle_load_N:
-        out.append(PhysicalCheck("warning", "vehicle.static_axle_load_N",
-                                 f"the masses give an axle load of {axle / 1e3:.1f} kN, the config states "
-                                 f"{v.static_axle_load_N / 1e3:.1f} kN"))
-    # Primary springs carry body and bogie frame, per axle box: (M_c + 2 M_t) g / 8.
-    f_prim = (v.car_body_mass_kg + 2 * v.bogie_mass_kg) * GRAVITY_M_S2 / 8.0
-    d_prim = f_prim / v.primary_stiffness_N_m
-    if d_prim > 0.10:
-        out.append(PhysicalCheck("warning", "vehicle.primary_stiffness_N_m",
-                                 f"static primary deflection {d_prim * 100:.0f} cm under {f_prim / 1e3:.1f} kN per "
-                                 f"axle box; high-speed primary springs deflect a few cm (the paper's printed "
-                                 f"1.176e5 N/m looks a digit short; vtdaf's default is 1.176e6 N/m)"))
-    f_sec = v.car_body_mass_kg * GRAVITY_M_S2 / 4.0
-    d_sec = f_sec / v.secondary_stiffness_N_m
-    out.append(PhysicalCheck("note", "vehicle.secondary_stiffness_N_m",
-                             f"static secondary deflection {d_sec * 100:.0f} cm: air springs are height-levelled, "
-                             f"so this is not a fault"))
-    if v.wheelset_half_distance_m >= v.bogie_half_distance_m:
-        out.append(PhysicalCheck("warning", "vehicle.wheelset_half_distance_m",
-                                 "the wheelsets of the two bogies overlap"))
-    fs = cfg.fastener
-    if fs.spacing_m > 1.0 or fs.spacing_m < 0.3:
-        out.append(PhysicalCheck("warning", "fastener.spacing_m", f"{fs.spacing_m} m is outside 0.3-1.0 m"))
-    for sec in ("slab", "base"):
-        e = getattr(cfg, sec).elastic_modulus_Pa
-        if not 1.0e10 <= e <= 6.0e10:
-            out.append(PhysicalCheck("warning", f"{sec}.elastic_modulus_Pa",
-                                     f"{e:.3g} Pa is outside the 10-60 GPa of structural concrete"))
-    return out

@@ -6,7 +6,7 @@ A preset holds a value for every key of the config section ``vehicle`` (:data:`v
 train's composition.  The conventions are the model's: the car body mass is the whole body (the one-rail
 model carries half of it), primary stiffness and damping are per axle box, secondary ones per air spring
 (one per bogie side), and ``static_axle_load_N`` is the masses' weight over four axles, as
-:func:`vtdaf.model.params.check_physical` checks.
+:func:`vtdaf.model.physical_checks.check_physical` checks.
 
 Setting ``vehicle.preset`` in a config layer replaces the vehicle section of the layers before it with the
 preset's values; single ``vehicle`` keys of the same or a later layer override the preset
@@ -113,7 +113,7 @@ class VehiclePreset:
 
 
 def axle_load_from_masses_N(car_body_mass_kg: float, bogie_mass_kg: float, wheelset_mass_kg: float) -> float:
-    """The car's weight over its four axles [N], what :func:`vtdaf.model.params.check_physical` compares
+    """The car's weight over its four axles [N], what :func:`vtdaf.model.physical_checks.check_physical` compares
     ``static_axle_load_N`` with."""
     return (car_body_mass_kg + 2 * bogie_mass_kg + 4 * wheelset_mass_kg) * GRAVITY_M_S2 / 4.0
 
