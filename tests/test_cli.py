@@ -122,5 +122,5 @@ def test_every_help_text_ends_with_an_example_that_runs(capsys):
     line = EXAMPLES["predict"].splitlines()[1].split("vtdaf ", 1)[1]
     assert main(shlex.split(line)) == 0
     out = capsys.readouterr().out
-    from vtdaf.stats.predictor import phi
+    from vtdaf.stats.predictor_distributions import phi
     assert f"{float(phi(350.0, 0.9, 0.95)):.3f}" in out

@@ -49,9 +49,10 @@ def check_one_scenario(out: str, tmp_path) -> None:
 def check_design_daf(out: str, tmp_path) -> None:
     from vtdaf.inspection.management import lambda_of_management_value
     from vtdaf.model.params import load_config
-    from vtdaf.stats import predictor as pr
+    from vtdaf.stats import predictor_curves as pc
+    from vtdaf.stats import predictor_distributions as pdist
 
-    c = pr.PredictorCoefficients.paper()
+    c = pc.PredictorCoefficients.paper()
     lam_m = lambda_of_management_value("mco10", 4.0, load_config(CONFIG), REPO / "results/tables/table7_management.parquet").lam
     assert 0.99 < lam_m < 1
     rows = re.findall(r"^\s*(\d+)\s+(.+?)\s+(0\.95)\s+(\d\.\d{4})$", out, flags=re.M)
@@ -59,14 +60,14 @@ def check_design_daf(out: str, tmp_path) -> None:
     for v, quality, p, phi in rows:
         v, p = float(v), float(p)
         if quality == "lam = 0.99":
-            want = pr.phi(v, 0.99, p, c)
+            want = pdist.phi(v, 0.99, p, c)
         elif quality.startswith("lam in [0.75, 1)"):
-            want = pr.conditional_quantile(p, v, 0.75, 1.0, c)
+            want = pdist.conditional_quantile(p, v, 0.75, 1.0, c)
         elif quality.startswith("lam in [0, 1)"):
-            want = pr.conditional_quantile(p, v, 0.0, 1.0, c)
+            want = pdist.conditional_quantile(p, v, 0.0, 1.0, c)
         else:
             assert "mco10 = 4 mm" in quality
-            want = pr.phi(v, lam_m, p, c)
+            want = pdist.phi(v, lam_m, p, c)
         assert float(phi) == pytest.approx(want, abs=5.1e-5), (v, quality)
     assert "coefficients: paper" in out
 

@@ -11,10 +11,12 @@ import pytest
 from vtdaf import paper
 from vtdaf.figures.common import FORMATS, is_blank
 from vtdaf.figures.reproduction import fig10_parameters_speed, fig11_indices_speed, fig12_lambda, fig13_cdfs, fig2_psd, fig3_profiles, fig4_histories, fig5_longitudinal, fig6_daf_map, fig7_histogram, fig8_9_contours, fig_empirical_comparison
-from vtdaf.stats import predictor as pr
+from vtdaf.stats import predictor_curves as pc
+from vtdaf.stats import predictor_distributions as pdist
 from vtdaf.stats import study
+from vtdaf.stats.normalisation import normalisation
 
-PAPER = pr.PredictorCoefficients.paper()
+PAPER = pc.PredictorCoefficients.paper()
 V = np.array([50.0, 100.0, 150.0, 200.0, 300.0, 400.0, 500.0])
 LAM = np.array([0.0, 0.25, 0.5, 0.632, 0.8, 0.9, 0.99])
 
@@ -22,7 +24,7 @@ LAM = np.array([0.0, 0.25, 0.5, 0.632, 0.8, 0.9, 0.99])
 @pytest.fixture(scope="module")
 def grid():
     vv, ll = (a.ravel() for a in np.meshgrid(V, LAM, indexing="ij"))
-    return pd.DataFrame({"v_kmh": vv, "lam": ll, "mu": pr.predict_mu(vv, ll), "beta": pr.predict_beta(vv, ll)})
+    return pd.DataFrame({"v_kmh": vv, "lam": ll, "mu": pc.predict_mu(vv, ll), "beta": pc.predict_beta(vv, ll)})
 
 
 def _check(path):
@@ -103,7 +105,7 @@ def test_fig8_to_fig12(tmp_path, grid):
     _check(fig8_9_contours(grid, "beta", paper.EQ14_BOUNDARY, tmp_path / "f9.png"))
     with pytest.raises(ValueError, match="which"):
         fig8_9_contours(grid, "sigma", None, tmp_path / "bad.png")
-    idx, *_ = study.normalisation(grid)
+    idx, *_ = normalisation(grid)
     _check(fig10_parameters_speed(grid, tmp_path / "f10.png"))
     _check(fig11_indices_speed(idx, PAPER, tmp_path / "f11.png"))
     _check(fig12_lambda(grid, idx, PAPER, tmp_path / "f12.png"))
@@ -229,7 +231,7 @@ def test_fig2_open_band_ends_at_the_last_frequency():
 def test_fig10_and_fig11_are_one_figure_each_with_the_papers_panels(grid):
     import matplotlib.pyplot as plt
 
-    idx, *_ = study.normalisation(grid)
+    idx, *_ = normalisation(grid)
     f10 = fig10_parameters_speed(grid, None)
     f11 = fig11_indices_speed(idx, PAPER, None)
     assert "Fig. 10" in f10._suptitle.get_text() and "Fig. 11" in f11._suptitle.get_text()
@@ -256,13 +258,13 @@ def test_fig10_and_fig11_are_one_figure_each_with_the_papers_panels(grid):
 def test_design_vs_empirical_draws_eq25_and_the_papers_design_values(tmp_path):
     import matplotlib.pyplot as plt
 
-    coef = pr.PredictorCoefficients.paper()
+    coef = pc.PredictorCoefficients.paper()
     fig = fig_empirical_comparison(coef, None, paper=coef)
     ax = fig.axes[0]
     lines = {ln.get_label(): ln for ln in ax.get_lines()}
     solid = lines["vtdaf, λ = 0.99, p = 0.95"]
     v, y = solid.get_data()
-    np.testing.assert_allclose(y, pr.phi(v, 0.99, 0.95, coef), rtol=1e-12)
+    np.testing.assert_allclose(y, pdist.phi(v, 0.99, 0.95, coef), rtol=1e-12)
     # the Chinese design values of Sec. 4.3 at 300 km/h: 1.9 and 1.3 (paper.SEC43_CHINESE_DESIGN_VALUES)
     marks = sorted((float(ln.get_xdata()[0]), float(ln.get_ydata()[0])) for ln in ax.get_lines()
                    if ln.get_marker() == "s")

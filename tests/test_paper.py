@@ -94,14 +94,14 @@ def test_the_readers_take_their_numbers_from_it():
     from vtdaf.inspection import management
     from vtdaf.model import irregularity
     from vtdaf.model.params import SPEC, from_dict
-    from vtdaf.stats import predictor
+    from vtdaf.stats import predictor_curves
 
     cfg = from_dict()
     assert cfg.vehicle.car_body_mass_kg == 34934.0 + 8000.0
     assert SPEC["vehicle"]["primary_stiffness_N_m"].paper == paper.TABLE1_VEHICLE["primary_stiffness_N_m"]
     assert cfg.subgrade.stiffness_N_m2 == paper.TABLE2_TRACK["subgrade"]["stiffness_N_m2"]
     assert irregularity.TABLE3_SEGMENTS is paper.TABLE3_SEGMENTS
-    coef = predictor.PredictorCoefficients.paper()
+    coef = predictor_curves.PredictorCoefficients.paper()
     assert (coef.mu_char_high, coef.mu_lam_c, coef.beta_v_slopes) == (1.4397, 0.07, (0.0003, 0.0035, 0.0021))
     assert management.table7.__defaults__[0] is paper.TABLE7
     assert paper.GRID_SPEEDS_KMH == tuple(float(v) for v in _config_grid()["speeds_kmh"])

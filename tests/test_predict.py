@@ -8,10 +8,11 @@ import pytest
 
 from vtdaf import io
 from vtdaf.inspection import management as mg
-from vtdaf.stats import predictor as pr
+from vtdaf.stats import predictor_curves as pc
+from vtdaf.stats import predictor_distributions as pdist
 from vtdaf.model.params import from_dict
 
-PAPER = pr.PredictorCoefficients.paper()
+PAPER = pc.PredictorCoefficients.paper()
 
 
 def predict(*args, cwd):
@@ -27,7 +28,7 @@ def json_lines(r):
 def test_point_lambda_prints_eq25(tmp_path):
     r = predict("--speed", "350", "--lam", "0.9", "--p", "0.95", "--coefficients", "paper", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    phi = float(pr.phi(350.0, 0.9, 0.95, PAPER))
+    phi = float(pdist.phi(350.0, 0.9, 0.95, PAPER))
     assert f"{phi:.3f}" in r.stdout.splitlines()[-1]
     assert "paper" in r.stdout and "critical speed" in r.stdout
     (rec,) = json_lines(predict("--speed", "350", "--lam", "0.9", "--p", "0.95", "--coefficients", "paper",
@@ -44,10 +45,11 @@ def test_lambda_range_is_eq27_and_total_probability(tmp_path):
     assert [r["speed"] for r in recs] == [300, 400]
     for r in recs:
         assert r["lam_range"] == [0.75, 1.0]
-        assert r["phi"] == pytest.approx(float(pr.conditional_quantile(0.95, r["speed"], 0.75, 1.0, PAPER)), rel=1e-10)
+        assert r["phi"] == pytest.approx(float(pdist.conditional_quantile(0.95, r["speed"], 0.75, 1.0, PAPER)),
+                                         rel=1e-10)
     (tot,) = json_lines(predict("--speed", "400", "--lam-range", "0", "1", "--p", "0.9", "--coefficients", "paper",
                                 "--json", cwd=tmp_path))
-    assert tot["phi"] == pytest.approx(float(pr.conditional_quantile(0.9, 400.0, 0.0, 1.0, PAPER)), rel=1e-10)
+    assert tot["phi"] == pytest.approx(float(pdist.conditional_quantile(0.9, 400.0, 0.0, 1.0, PAPER)), rel=1e-10)
 
 
 def test_management_value_converts_to_lambda_first(tmp_path):
@@ -57,7 +59,7 @@ def test_management_value_converts_to_lambda_first(tmp_path):
     lam = mg.lambda_from_reference(4.0, mg.statistic_mm(cfg, "mco10", mg.LAM_MID))
     assert rec["management"]["measure"] == "mco10" and rec["management"]["value_mm"] == 4.0
     assert rec["lam"] == pytest.approx(lam, rel=1e-12)
-    assert rec["phi"] == pytest.approx(float(pr.phi(350.0, lam, 0.95, PAPER)), rel=1e-12)
+    assert rec["phi"] == pytest.approx(float(pdist.phi(350.0, lam, 0.95, PAPER)), rel=1e-12)
 
 
 def test_coefficients_default_file_and_missing(tmp_path):
@@ -65,11 +67,11 @@ def test_coefficients_default_file_and_missing(tmp_path):
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "--coefficients paper" in r.stderr and "snakemake" in r.stderr
     # A fit of this workflow's form, as the default path and as a named file (Parquet and JSON).
-    coef = pr.PredictorCoefficients(mu_char_high=1.5, mu_char_mid=1.25, beta_char_mid=0.13)
+    coef = pc.PredictorCoefficients(mu_char_high=1.5, mu_char_mid=1.25, beta_char_mid=0.13)
     path = tmp_path / "results" / "tables" / "predictor_coefficients.parquet"
-    io.write_table(coef.to_table(), path, kind="predictor_coefficients", units=pr.COEFFICIENT_UNITS)
+    io.write_table(coef.to_table(), path, kind="predictor_coefficients", units=pc.COEFFICIENT_UNITS)
     (json_path := tmp_path / "c.json").write_text(json.dumps(coef.to_dict()))
-    expected = float(pr.phi(350.0, 0.9, 0.95, coef))
+    expected = float(pdist.phi(350.0, 0.9, 0.95, coef))
     for extra in ([], ["--coefficients", str(path)], ["--coefficients", str(json_path)]):
         (rec,) = json_lines(predict("--speed", "350", "--lam", "0.9", "--json", *extra, cwd=tmp_path))
         assert rec["phi"] == pytest.approx(expected, rel=1e-12)

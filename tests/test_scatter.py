@@ -147,14 +147,14 @@ def test_scatter_table_rejects_mismatched_inputs():
 def test_figures_draw_the_band_and_are_unchanged_without_it(tmp_path):
     from vtdaf.figures.common import is_blank
     from vtdaf.figures.reproduction import fig10_parameters_speed, fig12_lambda
-    from vtdaf.stats import study
-    from vtdaf.stats import predictor as pr
+    from vtdaf.stats.normalisation import normalisation
+    from vtdaf.stats import predictor_curves as pc
 
-    coef = pr.PredictorCoefficients.paper()
+    coef = pc.PredictorCoefficients.paper()
     vv, ll = (a.ravel() for a in np.meshgrid([50.0, 100.0, 200.0, 300.0, 400.0, 500.0], [0.0, 0.632, 0.8, 0.99],
                                              indexing="ij"))
-    grid = pd.DataFrame({"v_kmh": vv, "lam": ll, "mu": pr.predict_mu(vv, ll), "beta": pr.predict_beta(vv, ll)})
-    idx, *_ = study.normalisation(grid)
+    grid = pd.DataFrame({"v_kmh": vv, "lam": ll, "mu": pc.predict_mu(vv, ll), "beta": pc.predict_beta(vv, ll)})
+    idx, *_ = normalisation(grid)
     band = grid.assign(mu_lo=grid["mu"] - 0.02, mu_hi=grid["mu"] + 0.02, beta_lo=grid["beta"] * 0.8,
                        beta_hi=grid["beta"] * 1.2, level=0.95, method="seeds")
     for name, draw in (("f10", lambda p, **kw: fig10_parameters_speed(grid, p, **kw)),

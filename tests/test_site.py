@@ -193,7 +193,8 @@ def test_the_comparison_flags_an_interval_beyond_the_fitted_grid():
     largest λ below 1, the rule ``vtdaf predict --profile`` keeps (this test asserted NaN there before the site
     and the command shared one design answer, vtdaf.inspection.design.design_at_lambda)."""
     from vtdaf.inspection.design import load_coefficients
-    from vtdaf.stats import predictor as pr
+    from vtdaf.stats import predictor_curves as pc
+    from vtdaf.stats import predictor_distributions as pdist
 
     st = pd.DataFrame({"stretch": [0, 1], "from_m": [0.0, 500.0], "centre_m": [150.0, 650.0],
                        "lam": [0.6, 0.985], "lam_low": [0.58, 0.98], "lam_high": [0.62, 1.0],
@@ -202,10 +203,10 @@ def test_the_comparison_flags_an_interval_beyond_the_fitted_grid():
                          "gumbel_lsq_beta": [0.1, 0.12], "gumbel_lsq_r2": [0.99, 0.98]})
     table, units = site.comparison(st, fits, 0.95, load_coefficients("paper"))
     assert set(units) == set(table.columns)
-    c = pr.PredictorCoefficients.paper()
-    assert table["phi"].tolist() == [pytest.approx(pr.phi(350.0, lam, 0.95, c), rel=1e-15) for lam in (0.6, 0.985)]
+    c = pc.PredictorCoefficients.paper()
+    assert table["phi"].tolist() == [pytest.approx(pdist.phi(350.0, lam, 0.95, c), rel=1e-15) for lam in (0.6, 0.985)]
     assert table["beyond_fitted_lam"].tolist() == [False, True]
-    assert table["phi_high"].iloc[1] == pytest.approx(pr.phi(350.0, np.nextafter(1.0, 0.0), 0.95, c), rel=1e-15)
+    assert table["phi_high"].iloc[1] == pytest.approx(pdist.phi(350.0, np.nextafter(1.0, 0.0), 0.95, c), rel=1e-15)
     assert table["phi_high"].iloc[1] > table["phi"].iloc[1]
     assert table["realisation"].tolist() == [0, 0] and table["phi_eff"].isna().all()  # no λ for the DAF given
     assert table["daf_design"].iloc[0] == pytest.approx(1.2 + 0.1 * np.log(-1 / np.log(0.95)), rel=1e-15)

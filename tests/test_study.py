@@ -1,14 +1,18 @@
-"""Tests of vtdaf.stats.study on synthetic data with known answers."""
+"""Tests of vtdaf.stats.study, vtdaf.stats.normalisation and vtdaf.stats.comparison on synthetic data with known
+answers."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from vtdaf import paper
-from vtdaf.stats import predictor as pr
+from vtdaf.stats import predictor_curves as pc
+from vtdaf.stats import predictor_distributions as pdist
 from vtdaf.stats import comparison, study
+from vtdaf.stats.normalisation import (irregularity_index_beta, irregularity_index_mu, normalisation, speed_index_beta,
+                                       speed_index_mu)
 
-PAPER = pr.PredictorCoefficients.paper()
+PAPER = pc.PredictorCoefficients.paper()
 V_GRID = np.arange(50.0, 501.0, 50.0)  # the paper's speeds without the 5 km/h reference
 LAM_GRID = np.array([0.0, 0.10, 0.25, 0.50, 0.60, 0.632, 0.70, 0.75, 0.80, 0.90, 0.95, 0.99])
 
@@ -16,8 +20,8 @@ LAM_GRID = np.array([0.0, 0.10, 0.25, 0.50, 0.60, 0.632, 0.70, 0.75, 0.80, 0.90,
 def synthetic_grid(v=V_GRID, lam=LAM_GRID, coef=PAPER):
     """μ, β on a (v, λ) grid from Eqs. 23-24 with the given coefficients."""
     vv, ll = (a.ravel() for a in np.meshgrid(v, lam, indexing="ij"))
-    return pd.DataFrame({"v_kmh": vv, "lam": ll, "mu": pr.predict_mu(vv, ll, coef),
-                         "beta": pr.predict_beta(vv, ll, coef)})
+    return pd.DataFrame({"v_kmh": vv, "lam": ll, "mu": pc.predict_mu(vv, ll, coef),
+                         "beta": pc.predict_beta(vv, ll, coef)})
 
 
 def synthetic_fits(grid, seeds=(0,), n=634):
@@ -88,17 +92,28 @@ def test_parameter_grid_means_over_seeds():
 # =========================================================================== normalisation
 
 
+def test_index_definitions():
+    assert speed_index_mu(1.1, 1.2) == pytest.approx(0.5)
+    assert speed_index_beta(0.06, 0.12) == pytest.approx(0.5)
+    assert irregularity_index_mu(1.3, 1.2, 1.4) == pytest.approx(0.5)
+    assert irregularity_index_mu(1.2, 1.2, 1.4) == 0.0
+    assert irregularity_index_beta(0.05, 0.1) == pytest.approx(0.5)
+    np.testing.assert_allclose(speed_index_mu([1.0, 1.2], 1.2), [0.0, 1.0])
+    with pytest.raises(ValueError, match="speed_index_mu"):
+        speed_index_mu(1.1, 1.0)
+
+
 @pytest.fixture(scope="module")
 def normalised():
-    return study.normalisation(synthetic_fits(synthetic_grid()))
+    return normalisation(synthetic_fits(synthetic_grid()))
 
 
 def test_normalisation_recovers_speed_indices(normalised):
     """Eq. 15 divides by I_μv(400) = 0.002·400 + 0.22 = 1.02 of the printed Eq. 17 (not 1), Eq. 16
     by I_βv(400) = 1.01, so the recoverable slopes/intercepts are the printed ones over those."""
     idx, units, reg, reg_units, coef = normalised
-    i_mu_400 = float(pr.piecewise_linear(400.0, PAPER.mu_v_breakpoints, PAPER.mu_v_slopes, PAPER.mu_v_intercepts))
-    i_beta_400 = float(pr.piecewise_linear(400.0, PAPER.beta_v_breakpoints, PAPER.beta_v_slopes,
+    i_mu_400 = float(pc.piecewise_linear(400.0, PAPER.mu_v_breakpoints, PAPER.mu_v_slopes, PAPER.mu_v_intercepts))
+    i_beta_400 = float(pc.piecewise_linear(400.0, PAPER.beta_v_breakpoints, PAPER.beta_v_slopes,
                                            PAPER.beta_v_intercepts))
     assert i_mu_400 == pytest.approx(1.02) and i_beta_400 == pytest.approx(1.01)
     np.testing.assert_allclose(coef.mu_v_slopes, np.array(PAPER.mu_v_slopes) / i_mu_400, rtol=1e-9, atol=1e-12)
@@ -121,32 +136,32 @@ def test_normalisation_recovers_irregularity_indices(normalised):
     scaled by it exactly. Eq. 19 shifts by I_μλ(0.632) = 0.003, which the Eq. 21 form cannot
     carry, so only the reconstructed μ is exact to ~1e-3."""
     idx, _, reg, _, coef = normalised
-    i_b = float(pr.cubic_through_origin(0.632, PAPER.beta_lam_c1, PAPER.beta_lam_c2, PAPER.beta_lam_c3))
+    i_b = float(pc.cubic_through_origin(0.632, PAPER.beta_lam_c1, PAPER.beta_lam_c2, PAPER.beta_lam_c3))
     assert i_b == pytest.approx(0.9840, abs=1e-3)
     np.testing.assert_allclose([coef.beta_lam_c1, coef.beta_lam_c2, coef.beta_lam_c3],
                                np.array([3.91, -6.94, 5.09]) / i_b, rtol=1e-9)
-    assert coef.mu_char_high == pytest.approx(float(pr.predict_mu(400.0, 0.99)), abs=1e-12)
-    assert coef.mu_char_mid == pytest.approx(float(pr.predict_mu(400.0, 0.632)), abs=1e-12)
-    assert coef.beta_char_mid == pytest.approx(float(pr.predict_beta(400.0, 0.632)), abs=1e-12)
+    assert coef.mu_char_high == pytest.approx(float(pc.predict_mu(400.0, 0.99)), abs=1e-12)
+    assert coef.mu_char_mid == pytest.approx(float(pc.predict_mu(400.0, 0.632)), abs=1e-12)
+    assert coef.beta_char_mid == pytest.approx(float(pc.predict_beta(400.0, 0.632)), abs=1e-12)
     assert coef.mu_lam_c == pytest.approx(0.07, rel=0.05)
     r21 = reg[(reg["equation"] == "Eq. 21") & (reg["coefficient"] == "R2")]["value"].iloc[0]
     assert r21 > 0.9999
     assert (idx.loc[idx["v_kmh"] > 100, "I_mu_lam"].notna()).all()
     v, lam = np.meshgrid([150.0, 250.0, 400.0, 500.0], LAM_GRID)
-    np.testing.assert_allclose(pr.predict_mu(v, lam, coef), pr.predict_mu(v, lam, PAPER), atol=1.5e-3)
-    np.testing.assert_allclose(pr.predict_beta(v, lam, coef), pr.predict_beta(v, lam, PAPER), atol=1e-12)
+    np.testing.assert_allclose(pc.predict_mu(v, lam, coef), pc.predict_mu(v, lam, PAPER), atol=1.5e-3)
+    np.testing.assert_allclose(pc.predict_beta(v, lam, coef), pc.predict_beta(v, lam, PAPER), atol=1e-12)
 
 
 def test_normalisation_interpolates_lambda_and_requires_400():
     grid = synthetic_grid(lam=LAM_GRID[LAM_GRID != 0.632])
-    idx, *_ = study.normalisation(grid)
+    idx, *_ = normalisation(grid)
     g = grid[grid["v_kmh"] == 300.0].sort_values("lam")
     expected = np.interp(0.632, g["lam"], g["mu"])
     assert idx.loc[idx["v_kmh"] == 300.0, "mu_0632"].iloc[0] == pytest.approx(expected)
     with pytest.raises(ValueError, match="400 km/h"):
-        study.normalisation(synthetic_grid(v=np.array([50.0, 100.0, 150.0, 200.0, 300.0, 350.0, 450.0, 500.0])))
+        normalisation(synthetic_grid(v=np.array([50.0, 100.0, 150.0, 200.0, 300.0, 350.0, 450.0, 500.0])))
     with pytest.raises(ValueError, match="0.99"):
-        study.normalisation(synthetic_grid(lam=LAM_GRID[LAM_GRID < 0.95]))
+        normalisation(synthetic_grid(lam=LAM_GRID[LAM_GRID < 0.95]))
 
 
 def test_residual_table_zero_on_self_consistent_grid(normalised):
@@ -230,10 +245,10 @@ def test_speed_fits_are_continuous_at_the_breakpoints():
     grid["beta"] = grid["beta"] * (1.0 + 0.3 * np.cos(grid["v_kmh"] / 45.0))
     fits = synthetic_fits(grid)
     for continuous, expect_gap in ((True, False), (False, True)):
-        coef = study.normalisation(fits, continuous_speed_fits=continuous, speed_breakpoints="paper").coef
+        coef = normalisation(fits, continuous_speed_fits=continuous, speed_breakpoints="paper").coef
         gaps = []
         for bp in (*coef.mu_v_breakpoints, *coef.beta_v_breakpoints):
-            lo, hi = pr.phi(np.array([bp - 1e-9, bp + 1e-9]), 0.9, 0.95, coef)
+            lo, hi = pdist.phi(np.array([bp - 1e-9, bp + 1e-9]), 0.9, 0.95, coef)
             gaps.append(abs(hi - lo))
         assert (max(gaps) > 1e-3) == expect_gap, gaps
 
@@ -243,24 +258,24 @@ def test_scale_speed_fit_keeps_beta_non_negative():
     # negative first slope; the fit takes s0 = 0 instead, and β stays >= 0 at every speed.
     grid = synthetic_grid()
     grid["beta"] = np.where(grid["v_kmh"] <= 150, 1e-4 * grid["v_kmh"] / 150, grid["beta"])
-    coef = study.normalisation(synthetic_fits(grid), speed_breakpoints="paper").coef
+    coef = normalisation(synthetic_fits(grid), speed_breakpoints="paper").coef
     assert coef.beta_v_slopes[0] == 0.0
     v = np.linspace(0.0, 500.0, 501)
-    assert (pr.predict_beta(v, 0.9, coef) >= 0).all()
+    assert (pc.predict_beta(v, 0.9, coef) >= 0).all()
     # The default, breakpoints fitted too: continuous and non-negative as well.
-    coef = study.normalisation(synthetic_fits(grid)).coef
-    assert coef.beta_v_slopes[0] >= 0 and (pr.predict_beta(v, 0.9, coef) >= 0).all()
-    lo, hi = pr.predict_beta(np.array([coef.beta_v_breakpoints[0] - 1e-9, coef.beta_v_breakpoints[0] + 1e-9]), 0.9,
+    coef = normalisation(synthetic_fits(grid)).coef
+    assert coef.beta_v_slopes[0] >= 0 and (pc.predict_beta(v, 0.9, coef) >= 0).all()
+    lo, hi = pc.predict_beta(np.array([coef.beta_v_breakpoints[0] - 1e-9, coef.beta_v_breakpoints[0] + 1e-9]), 0.9,
                              coef)
     assert abs(hi - lo) < 1e-9
 
 
 def test_predictor_takes_the_fitted_breakpoints_unless_told():
     fits = synthetic_fits(synthetic_grid())
-    _, _, reg, _, coef = study.normalisation(fits)
+    _, _, reg, _, coef = normalisation(fits)
     bp = reg[(reg["equation"] == "Eq. 17") & (reg["variant"] == "fitted_breakpoints")
              & reg["coefficient"].str.startswith("breakpoint")]["value"].tolist()
     assert list(coef.mu_v_breakpoints) == bp
-    assert study.normalisation(fits, speed_breakpoints="paper").coef.mu_v_breakpoints == PAPER.mu_v_breakpoints
+    assert normalisation(fits, speed_breakpoints="paper").coef.mu_v_breakpoints == PAPER.mu_v_breakpoints
     with pytest.raises(ValueError, match="speed_breakpoints"):
-        study.normalisation(fits, speed_breakpoints="mine")
+        normalisation(fits, speed_breakpoints="mine")

@@ -4,7 +4,7 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 from vtdaf import io
 from vtdaf.figures.reproduction import fig_empirical_comparison
-from vtdaf.stats import predictor as pr
+from vtdaf.stats import predictor_curves as pc
 
-coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
-fig_empirical_comparison(coef, ws.figure_paths(snakemake), paper=pr.PredictorCoefficients.paper())
+coef = pc.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+fig_empirical_comparison(coef, ws.figure_paths(snakemake), paper=pc.PredictorCoefficients.paper())

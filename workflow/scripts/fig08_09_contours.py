@@ -5,9 +5,10 @@ cfg = ws.start_script(snakemake)
 from vtdaf import io
 from vtdaf.figures.reproduction import fig8_9_contours
 from vtdaf.stats import study
+from vtdaf.stats.normalisation import boundary_coefficients
 
 which = snakemake.wildcards.which
 grid = study.parameter_grid(io.read_table(snakemake.input.fits, kind="fits"))
-boundary = study.boundary_coefficients(io.read_table(snakemake.input.regression, kind="regression"),
-                                       {"mu": "Eq. 13", "beta": "Eq. 14"}[which])
+boundary = boundary_coefficients(io.read_table(snakemake.input.regression, kind="regression"),
+                                 {"mu": "Eq. 13", "beta": "Eq. 14"}[which])
 fig8_9_contours(grid, which, boundary, ws.figure_paths(snakemake))

@@ -5,10 +5,10 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 from vtdaf import io
 from vtdaf.figures.reproduction import fig12_lambda
-from vtdaf.stats import predictor as pr
+from vtdaf.stats import predictor_curves as pc
 from vtdaf.stats import study
 
 grid = study.parameter_grid(io.read_table(snakemake.input.fits, kind="fits"))
-coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+coef = pc.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
 fig12_lambda(grid, io.read_table(snakemake.input.indices, kind="normalisation_indices"), coef,
                      ws.figure_paths(snakemake), band=io.read_table(snakemake.input.scatter, kind="scatter"))

@@ -4,7 +4,7 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 from vtdaf import io
 from vtdaf.figures.reproduction import fig13_cdfs
-from vtdaf.stats import predictor as pr
+from vtdaf.stats import predictor_curves as pc
 
-coef = pr.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
+coef = pc.PredictorCoefficients.from_table(io.read_table(snakemake.input.coefficients, kind="predictor_coefficients"))
 fig13_cdfs(coef, float(snakemake.params.v_kmh), ws.figure_paths(snakemake))

@@ -1,8 +1,8 @@
 """Figures: the only vtdaf package that imports matplotlib (Agg backend, no display needed).
 
 Each function takes data already computed elsewhere and draws one figure; no science is done here beyond
-evaluating the curves of :mod:`vtdaf.stats.predictor` for drawing, unit conversion and the amplitude spectrum
-of a time history for display.  One module per kind:
+evaluating the curves of :mod:`vtdaf.stats.predictor_curves` for drawing, unit conversion and the amplitude
+spectrum of a time history for display.  One module per kind:
 
 * :mod:`vtdaf.figures.reproduction`: the paper's Figs. 2-13, the design values against the empirical formulas
   and the (v, λ) surface;

@@ -14,7 +14,8 @@ from matplotlib.ticker import FormatStrFormatter
 from vtdaf.figures.common import lam_colors, reciprocal, save
 from vtdaf.paper import SEC43_CHINESE_DESIGN_VALUES
 from vtdaf.stats import extremes
-from vtdaf.stats import predictor as pr
+from vtdaf.stats import predictor_curves as pc
+from vtdaf.stats import predictor_distributions as pdist
 
 if TYPE_CHECKING:  # the figures take DataFrames but call no pandas: a job that draws from columns needs none
     import pandas as pd
@@ -322,7 +323,7 @@ def fig8_9_contours(grid: pd.DataFrame, which: str, boundary, path) -> Path | Fi
     if boundary is not None:
         a, b, c = (boundary.a, boundary.b, boundary.c) if hasattr(boundary, "a") else tuple(boundary)
         vv = np.linspace(V.min(), V.max(), 300)
-        ll = pr.boundary_lambda(vv, a, b, c)
+        ll = pc.boundary_lambda(vv, a, b, c)
         m = (ll >= L.min()) & (ll <= L.max())
         eq = "Eq. 13, μ = 1.01" if which == "mu" else "Eq. 14, β = 0.01"
         outside = "" if m.any() else ": outside the plotted (v, λ)"
@@ -374,14 +375,15 @@ def fig10_parameters_speed(grid: pd.DataFrame, path, band: pd.DataFrame | None =
     return save(fig, path)
 
 
-def fig11_indices_speed(indices: pd.DataFrame, coef: pr.PredictorCoefficients, path) -> Path | Figure:
+def fig11_indices_speed(indices: pd.DataFrame, coef: pc.PredictorCoefficients, path) -> Path | Figure:
     """The speed indices I_μv (a, Eq. 15) and I_βv (b, Eq. 16) per λ with the fits of the forms of Eqs. 17
     and 18 (paper Fig. 11).
 
     Parameters
     ----------
     indices : DataFrame
-        :func:`vtdaf.stats.study.normalisation` indices (``v_kmh`` [km h⁻¹], ``lam``, ``I_mu_v``, ``I_beta_v`` [-]).
+        :func:`vtdaf.stats.normalisation.normalisation` indices (``v_kmh`` [km h⁻¹], ``lam``, ``I_mu_v``,
+        ``I_beta_v`` [-]).
     coef : PredictorCoefficients
         For the fitted Eq. 17/18 lines.
     """
@@ -389,9 +391,9 @@ def fig11_indices_speed(indices: pd.DataFrame, coef: pr.PredictorCoefficients, p
     colors = lam_colors(lams)
     vv = np.linspace(0.0, float(indices["v_kmh"].max()), 501)
     fits = (("I_mu_v", "I_μv", "Eq. 17", "location",
-             pr.piecewise_linear(vv, coef.mu_v_breakpoints, coef.mu_v_slopes, coef.mu_v_intercepts)),
+             pc.piecewise_linear(vv, coef.mu_v_breakpoints, coef.mu_v_slopes, coef.mu_v_intercepts)),
             ("I_beta_v", "I_βv", "Eq. 18", "scale",
-             pr.piecewise_linear(vv, coef.beta_v_breakpoints, coef.beta_v_slopes, coef.beta_v_intercepts)))
+             pc.piecewise_linear(vv, coef.beta_v_breakpoints, coef.beta_v_slopes, coef.beta_v_intercepts)))
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4))
     for ax, (col, sym, eq, name, line), tag in zip(axes, fits, "ab"):
         for lam in lams:
@@ -406,7 +408,7 @@ def fig11_indices_speed(indices: pd.DataFrame, coef: pr.PredictorCoefficients, p
     return save(fig, path)
 
 
-def fig12_lambda(grid: pd.DataFrame, indices: pd.DataFrame, coef: pr.PredictorCoefficients, path,
+def fig12_lambda(grid: pd.DataFrame, indices: pd.DataFrame, coef: pc.PredictorCoefficients, path,
                  v_min_fit: float = 100.0, band: pd.DataFrame | None = None) -> Path | Figure:
     """μ, I_μλ, β, I_βλ against λ per speed with the Eq. 21/22 curves (paper Fig. 12).
 
@@ -431,9 +433,9 @@ def fig12_lambda(grid: pd.DataFrame, indices: pd.DataFrame, coef: pr.PredictorCo
             axes[0, 1].plot(i["lam"], i["I_mu_lam"], "o", ms=3, color=colors[v])
             axes[1, 1].plot(i["lam"], i["I_beta_lam"], "o", ms=3, color=colors[v])
     ll = np.linspace(0.0, 0.99, 300)
-    axes[0, 1].plot(ll, pr.linear_exponential(ll, coef.mu_lam_a, coef.mu_lam_b, coef.mu_lam_c, coef.lam_mid),
+    axes[0, 1].plot(ll, pc.linear_exponential(ll, coef.mu_lam_a, coef.mu_lam_b, coef.mu_lam_c, coef.lam_mid),
                     "k-", lw=1.5, label="fit, form of Eq. 21")
-    axes[1, 1].plot(ll, pr.cubic_through_origin(ll, coef.beta_lam_c1, coef.beta_lam_c2, coef.beta_lam_c3),
+    axes[1, 1].plot(ll, pc.cubic_through_origin(ll, coef.beta_lam_c1, coef.beta_lam_c2, coef.beta_lam_c3),
                     "k-", lw=1.5, label="fit, form of Eq. 22")
     labels = (("location μ [-]", "(a) location parameter"), ("index I_μλ [-]", "(b) location-irregularity index"),
               ("scale β [-]", "(c) scale parameter"), ("index I_βλ [-]", "(d) scale-irregularity index"))
@@ -470,7 +472,7 @@ def _band_label(band: pd.DataFrame) -> str:
     return f"{level:.0%} bootstrap ({', '.join(by.get(m, m) for m in methods) or 'resampled'})"
 
 
-def fig13_cdfs(coef: pr.PredictorCoefficients, v: float, path,
+def fig13_cdfs(coef: pc.PredictorCoefficients, v: float, path,
                intervals=((0.25, 0.5), (0.5, 0.75), (0.75, 1.0))) -> Path | Figure:
     """CDFs of the DAF at speed v: total probability (Eq. 26), λ intervals (Eq. 27) and λ = 0.632.
 
@@ -480,14 +482,14 @@ def fig13_cdfs(coef: pr.PredictorCoefficients, v: float, path,
     v : float
         Speed [km h⁻¹].
     """
-    mu_mid = float(pr.predict_mu(v, coef.lam_mid, coef))
-    beta_mid = float(pr.predict_beta(v, coef.lam_mid, coef))
-    hi = float(pr.phi(v, 0.99, 0.999, coef))
+    mu_mid = float(pc.predict_mu(v, coef.lam_mid, coef))
+    beta_mid = float(pc.predict_beta(v, coef.lam_mid, coef))
+    hi = float(pdist.phi(v, 0.99, 0.999, coef))
     x = np.linspace(1.0, max(hi, mu_mid + 0.1), 400)
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    ax.plot(x, pr.conditional_cdf(x, v, 0.0, 1.0, coef), "k-", lw=2.0, label="total probability, λ in [0, 1)")
+    ax.plot(x, pdist.conditional_cdf(x, v, 0.0, 1.0, coef), "k-", lw=2.0, label="total probability, λ in [0, 1)")
     for a, b in intervals:
-        ax.plot(x, pr.conditional_cdf(x, v, a, b, coef), lw=1.2, label=f"λ in [{a:g}, {b:g})")
+        ax.plot(x, pdist.conditional_cdf(x, v, a, b, coef), lw=1.2, label=f"λ in [{a:g}, {b:g})")
     ax.plot(x, extremes.gumbel_cdf(x, mu_mid, beta_mid), "k--", lw=1.2, label=f"λ = {coef.lam_mid:g}")
     ax.set_xlabel("DAF φ [-]")
     ax.set_ylabel("non-exceedance probability p [-]")
@@ -497,7 +499,7 @@ def fig13_cdfs(coef: pr.PredictorCoefficients, v: float, path,
     return save(fig, path)
 
 
-def fig_empirical_comparison(fitted: pr.PredictorCoefficients, path, paper: pr.PredictorCoefficients | None = None,
+def fig_empirical_comparison(fitted: pc.PredictorCoefficients, path, paper: pc.PredictorCoefficients | None = None,
                              points=((0.632, 0.75), (0.632, 0.95), (0.99, 0.75), (0.99, 0.95)),
                              v_max_kmh: float = 500.0) -> Path | Figure:
     """Design DAFs φ(v, λ, p) (Eq. 25) over 0 ... v_max beside the empirical speed factors of
@@ -518,9 +520,9 @@ def fig_empirical_comparison(fitted: pr.PredictorCoefficients, path, paper: pr.P
     fig, ax = plt.subplots(figsize=(7.2, 4.8))
     colors = plt.get_cmap("tab10")
     for i, (lam, p) in enumerate(points):
-        ax.plot(v, pr.phi(v, lam, p, fitted), "-", color=colors(i), lw=1.8, label=f"vtdaf, λ = {lam:g}, p = {p:g}")
+        ax.plot(v, pdist.phi(v, lam, p, fitted), "-", color=colors(i), lw=1.8, label=f"vtdaf, λ = {lam:g}, p = {p:g}")
         if paper is not None:
-            ax.plot(v, pr.phi(v, lam, p, paper), ":", color=colors(i), lw=1.0)
+            ax.plot(v, pdist.phi(v, lam, p, paper), ":", color=colors(i), lw=1.0)
     ve = np.linspace(0.0, emp.EISENMANN_V_MAX_KMH, 101)
     for t, cond, style in ((1, "very good", "--"), (2, "very good", "-."), (2, "good", (0, (6, 2, 1, 2, 1, 2)))):
         delta = emp.EISENMANN_DELTA[cond]
@@ -542,7 +544,7 @@ def fig_empirical_comparison(fitted: pr.PredictorCoefficients, path, paper: pr.P
 
 
 def fig_surface_speed(cells: pd.DataFrame, path, lams=(0.25, 0.632, 0.99),
-                      coef: pr.PredictorCoefficients | None = None, label: str = "") -> Path | Figure:
+                      coef: pc.PredictorCoefficients | None = None, label: str = "") -> Path | Figure:
     """μ(v) and β(v) of this run (seed mean ± seed s.d., :func:`vtdaf.stats.fidelity.surface_cells`) beside the
     paper's Eqs. 23-24 (its printed coefficients, or ``coef``) for each λ of ``lams`` that the cells hold."""
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.2))
@@ -552,7 +554,7 @@ def fig_surface_speed(cells: pd.DataFrame, path, lams=(0.25, 0.632, 0.99),
     for ax, q, sym in ((axes[0], "mu", "\u03bc"), (axes[1], "beta", "\u03b2")):
         for lam in held:
             c = cells[np.isclose(cells["lam"], lam)].sort_values("v_kmh")
-            paper = pr.predict_mu(v_line, lam, coef) if q == "mu" else pr.predict_beta(v_line, lam, coef)
+            paper = pc.predict_mu(v_line, lam, coef) if q == "mu" else pc.predict_beta(v_line, lam, coef)
             ax.plot(v_line, paper, color=colors[lam], lw=1.2, ls="--")
             sd = c[f"{q}_sd"].fillna(0.0).to_numpy()
             ax.fill_between(c["v_kmh"], c[q] - sd, c[q] + sd, color=colors[lam], alpha=0.25, lw=0)

@@ -22,14 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
-from vtdaf.stats import predictor as pr
+from vtdaf.stats import predictor_curves as pc
+from vtdaf.stats import predictor_distributions as pdist
 from vtdaf.model.critical_speed import WARNING_FRACTION, TrackCriticalSpeed
 
 @dataclass(frozen=True)
 class Coefficients:
     """Predictor coefficients and where they came from (shown with every answer)."""
 
-    values: pr.PredictorCoefficients
+    values: pc.PredictorCoefficients
     source: str
 
 
@@ -44,7 +45,7 @@ def load_coefficients(choice: str | None, fitted: str | Path | None = None) -> C
         is not a coefficients table.
     """
     if choice == "paper":
-        return Coefficients(pr.PredictorCoefficients.paper(), "paper (Eqs. 17-24 as printed)")
+        return Coefficients(pc.PredictorCoefficients.paper(), "paper (Eqs. 17-24 as printed)")
     if choice is None and fitted is None:
         raise ValueError("no coefficients chosen: give 'paper', a .parquet or a .json file")
     path = Path(fitted) if choice is None else Path(choice)
@@ -55,14 +56,14 @@ def load_coefficients(choice: str | None, fitted: str | Path | None = None) -> C
         raise ValueError(f"--coefficients: no such file: {path} (give 'paper', a .parquet or a .json file)")
     if path.suffix == ".json":
         try:
-            values = pr.PredictorCoefficients.from_dict(json.loads(path.read_text()))
+            values = pc.PredictorCoefficients.from_dict(json.loads(path.read_text()))
         except (json.JSONDecodeError, TypeError) as exc:
             raise ValueError(f"--coefficients: {path} is not a JSON object of coefficients: {exc}") from None
     else:
         from vtdaf.io import TableError, read_table
 
         try:
-            values = pr.PredictorCoefficients.from_table(read_table(path, kind="predictor_coefficients"))
+            values = pc.PredictorCoefficients.from_table(read_table(path, kind="predictor_coefficients"))
         except (TableError, KeyError, OSError) as exc:
             raise ValueError(f"--coefficients: {path} is not a predictor coefficients table: {exc}") from None
     label = "fitted by this workflow" if choice is None else "from file"
@@ -108,7 +109,7 @@ class DesignAnswer:
     warnings: list[str] = field(default_factory=list)
 
 
-def speed_warnings(speeds, coef: pr.PredictorCoefficients, critical: TrackCriticalSpeed | None) -> list[str]:
+def speed_warnings(speeds, coef: pc.PredictorCoefficients, critical: TrackCriticalSpeed | None) -> list[str]:
     """Warnings for speeds outside the fitted range or at/above ``WARNING_FRACTION`` of the critical speed."""
     out = []
     for v in speeds:
@@ -148,13 +149,13 @@ def design_daf(speeds, p: float, coef: Coefficients, *, lam: float | None = None
             if lam is not None:
                 rec["lam"] = lam
                 rec["p"] = p
-                rec["phi"] = float(pr.phi(v, lam, p, c))
-                rec["mu"] = float(pr.predict_mu(v, lam, c))
-                rec["beta"] = float(pr.predict_beta(v, lam, c))
+                rec["phi"] = float(pdist.phi(v, lam, p, c))
+                rec["mu"] = float(pc.predict_mu(v, lam, c))
+                rec["beta"] = float(pc.predict_beta(v, lam, c))
             else:
                 rec["lam_range"] = [a, b]
                 rec["p"] = p
-                rec["phi"] = float(pr.conditional_quantile(p, v, a, b, c))
+                rec["phi"] = float(pdist.conditional_quantile(p, v, a, b, c))
             rec["coefficients"] = coef.source
             if critical is not None:
                 rec["critical_speed_kmh"] = round(critical.kmh, 1)

@@ -17,8 +17,10 @@ import pandas as pd
 from vtdaf import paper
 from vtdaf.model.naming import monitored_fasteners
 from vtdaf.stats import extremes
-from vtdaf.stats import predictor as pr
-from vtdaf.stats.study import PAPER_SEGMENTS, as_grid, check_columns
+from vtdaf.stats import predictor_curves as pc
+from vtdaf.stats import predictor_distributions as pdist
+from vtdaf.stats.normalisation import PAPER_SEGMENTS, ratio
+from vtdaf.stats.study import as_grid, check_columns
 
 __all__ = [
     "RESIDUAL_UNITS",
@@ -43,7 +45,7 @@ RESIDUAL_UNITS = {"parameter": "-", "min_residual": "-", "min_rel_residual": "-"
                   "v_set_kmh": "km/h", "lam_set": "-"}
 
 
-def residual_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, *, v_range=(100.0, 500.0),
+def residual_table(fits: pd.DataFrame, coef: pc.PredictorCoefficients, *, v_range=(100.0, 500.0),
                    lam_range=(0.0, 0.99)) -> tuple[pd.DataFrame, dict]:
     """Residuals of Eqs. 23–24 against the simulated grid, Table 8.
 
@@ -70,12 +72,12 @@ def residual_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, *, v_rang
         raise ValueError(f"no grid point with v in ({v_range[0]}, {v_range[1]}] km/h and lam in {lam_range}")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # v_max extrapolation warnings are the caller's concern
-        pred = {"mu": pr.predict_mu(g["v_kmh"], g["lam"], coef), "beta": pr.predict_beta(g["v_kmh"], g["lam"], coef)}
+        pred = {"mu": pc.predict_mu(g["v_kmh"], g["lam"], coef), "beta": pc.predict_beta(g["v_kmh"], g["lam"], coef)}
     rows = []
     for name, p in pred.items():
         sim = g[name].to_numpy()
         res = np.asarray(p) - sim
-        rel = pr.ratio(res, sim, "relative residual", min_denominator=0.0)
+        rel = ratio(res, sim, "relative residual", min_denominator=0.0)
         # points with a zero simulated value (β at λ = 0) have no relative residual; they are
         # left out of the extremes unless nothing else is left
         cand = np.flatnonzero(np.isfinite(rel)) if np.isfinite(rel).any() else np.arange(res.size)
@@ -99,7 +101,7 @@ PREDICTION_UNITS = {"v_kmh": "km/h", "lam": "-", "p": "-", "prediction": "-", "s
 TABLE9_V, TABLE9_LAM, TABLE9_P = paper.TABLE9_SPEEDS_KMH, paper.TABLE9_LAMS, paper.TABLE9_PROBABILITIES
 
 
-def prediction_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, dafs=None, *, speeds=TABLE9_V,
+def prediction_table(fits: pd.DataFrame, coef: pc.PredictorCoefficients, dafs=None, *, speeds=TABLE9_V,
                      lams=TABLE9_LAM, probabilities=TABLE9_P) -> tuple[pd.DataFrame, dict]:
     """Predicted and simulated DAF quantiles, Table 9.
 
@@ -134,7 +136,7 @@ def prediction_table(fits: pd.DataFrame, coef: pr.PredictorCoefficients, dafs=No
             for p in probabilities:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
-                    pred = float(pr.phi(v, lam, p, coef))
+                    pred = float(pdist.phi(v, lam, p, coef))
                 sim = (float(extremes.gumbel_ppf(p, hit["mu"].iloc[0], hit["beta"].iloc[0]))
                        if len(hit) else np.nan)
                 emp = float(np.quantile(sample, p)) if sample is not None else np.nan
@@ -150,7 +152,7 @@ CONDITIONAL_UNITS = {"kind": "-", "a": "-", "b": "-", "reference": "-", "v_kmh":
 FIG13_INTERVALS = (*paper.FIG13_INTERVALS, (0.0, 1.0))
 
 
-def conditional_table(coef: pr.PredictorCoefficients, v: float = paper.FIG13_SPEED_KMH, *, probabilities=(0.75, 0.95),
+def conditional_table(coef: pc.PredictorCoefficients, v: float = paper.FIG13_SPEED_KMH, *, probabilities=(0.75, 0.95),
                       intervals=FIG13_INTERVALS) -> tuple[pd.DataFrame, dict]:
     """Interval-conditional DAF quantiles and the CDF crossing of Fig. 13 (Eqs. 26–27).
 
@@ -165,7 +167,7 @@ def conditional_table(coef: pr.PredictorCoefficients, v: float = paper.FIG13_SPE
     """
     rows = []
     for a, b in intervals:
-        q = pr.conditional_quantile(np.asarray(probabilities, float), v, a, b, coef)
+        q = pdist.conditional_quantile(np.asarray(probabilities, float), v, a, b, coef)
         for p, d in zip(probabilities, np.atleast_1d(q)):
             rows.append({"kind": "quantile", "a": a, "b": b, "reference": "", "v_kmh": float(v), "p": float(p),
                          "daf": float(d)})
@@ -173,7 +175,7 @@ def conditional_table(coef: pr.PredictorCoefficients, v: float = paper.FIG13_SPE
     if np.isclose(v, coef.v_char):
         refs.append(("characteristic", (coef.mu_char_mid, coef.beta_char_mid)))
     for name, ref in refs:
-        c = pr.cdf_crossing(v, coef, 0.0, 1.0, reference=ref)
+        c = pdist.cdf_crossing(v, coef, 0.0, 1.0, reference=ref)
         rows.append({"kind": "crossing", "a": 0.0, "b": 1.0, "reference": name, "v_kmh": float(v), "p": c.p,
                      "daf": c.phi})
     return pd.DataFrame(rows, columns=list(CONDITIONAL_UNITS)), dict(CONDITIONAL_UNITS)

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
   #: Cells of the surface: v >= V_MIN_KMH and λ > 0 (paper Secs. 4.2-4.3: the speeds with a dynamic zone).
-from vtdaf.stats import predictor as pr
+from vtdaf.stats import predictor_curves as pc
 
 if TYPE_CHECKING:  # pandas where a table is made (the Snakefile imports this module through the sensitivity)
     import pandas as pd
@@ -32,7 +32,7 @@ SUMMARY_UNITS = {"quantity": "-", "value": "-", "v_kmh": "km/h", "lam": "-", "n_
 
 
 def surface_cells(table: pd.DataFrame, *, mu_col: str = "mu", beta_col: str = "beta",
-                  v_min_kmh: float = V_MIN_KMH, coef: pr.PredictorCoefficients | None = None) -> pd.DataFrame:
+                  v_min_kmh: float = V_MIN_KMH, coef: pc.PredictorCoefficients | None = None) -> pd.DataFrame:
     """Seed means of μ and β per (v, λ) cell beside Eqs. 23-24.
 
     Parameters
@@ -62,8 +62,8 @@ def surface_cells(table: pd.DataFrame, *, mu_col: str = "mu", beta_col: str = "b
     rows = []
     for (v, lam), g in t.groupby(["v_kmh", "lam"], sort=True):
         mu, beta = g[mu_col].to_numpy(float), g[beta_col].to_numpy(float)
-        mu_p = float(pr.predict_mu(v, lam, coef))
-        beta_p = float(pr.predict_beta(v, lam, coef))
+        mu_p = float(pc.predict_mu(v, lam, coef))
+        beta_p = float(pc.predict_beta(v, lam, coef))
         dyn = (mu.mean() - 1.0) / (mu_p - 1.0) - 1.0 if mu_p - 1.0 >= DYN_MIN else np.nan
         rows.append({"v_kmh": float(v), "lam": float(lam), "n_seeds": int(mu.size), "mu": float(mu.mean()),
                      "mu_sd": float(mu.std(ddof=1)) if mu.size > 1 else np.nan, "beta": float(beta.mean()),

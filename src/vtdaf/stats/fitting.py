@@ -2,10 +2,10 @@
 piecewise-linear speed indices (the form of Eqs. 17-18), the linear-exponential and cubic irregularity
 indices (Eqs. 21-22) and the quasi-static/dynamic boundaries (Eqs. 13-14).
 
-Each fit returns a frozen result that evaluates its curve with the forms of :mod:`vtdaf.stats.predictor`
+Each fit returns a frozen result that evaluates its curve with the forms of :mod:`vtdaf.stats.predictor_curves`
 (so a fitted curve and the predictor can never disagree about a formula), with its SSE, R² and n.
 
-Symbols and units as in :mod:`vtdaf.stats.predictor`.  Pure numpy/scipy: no I/O, no plotting.
+Symbols and units as in :mod:`vtdaf.stats.predictor_curves`.  Pure numpy/scipy: no I/O, no plotting.
 """
 
 from __future__ import annotations
@@ -17,10 +17,10 @@ import numpy as np
 from scipy import optimize
 
 from vtdaf import paper
-from vtdaf.stats.predictor import (
-    _check_piecewise,
-    _check_v,
+from vtdaf.stats.predictor_curves import (
     boundary_lambda,
+    check_piecewise,
+    check_speed,
     cubic_through_origin,
     linear_exponential,
     piecewise_linear,
@@ -203,7 +203,7 @@ def fit_piecewise_linear(v, I, breakpoints, first_segment: str = "zero", *, cont
     if first_segment not in FIRST_SEGMENT_MODES:
         raise ValueError(f"first_segment must be one of {FIRST_SEGMENT_MODES}, got {first_segment!r}")
     v, y = _as_xy(v, I, "v", "I", 3)
-    _check_v(v)
+    check_speed(v)
 
     if optimise_breakpoints:
         k = int(breakpoints) if np.ndim(breakpoints) == 0 else len(breakpoints)
@@ -222,7 +222,7 @@ def fit_piecewise_linear(v, I, breakpoints, first_segment: str = "zero", *, cont
         bp, (sse, slopes, intercepts) = best
     else:
         bp = np.asarray(breakpoints, dtype=float).ravel()
-        _check_piecewise(bp, [0] * (bp.size + 1), [0] * (bp.size + 1), name="breakpoints")
+        check_piecewise(bp, [0] * (bp.size + 1), [0] * (bp.size + 1), name="breakpoints")
         res = _piecewise_lsq(v, y, bp, first_segment, continuous)
         if res is None:
             raise ValueError(

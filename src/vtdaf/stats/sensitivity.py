@@ -21,7 +21,7 @@ import numpy as np
 
 from vtdaf import paper
 from vtdaf.stats import fidelity
-from vtdaf.stats.predictor import predict_mu
+from vtdaf.stats.predictor_curves import predict_mu
 from vtdaf.model.params import ConfigError, ModelConfig, from_dict, merge_overrides
 from vtdaf.model.naming import WILDCARD_PATTERNS, number_name
 
