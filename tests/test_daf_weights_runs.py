@@ -12,7 +12,7 @@ whole period, so that zeroing ordinates removes exactly those waves), and over t
 centre.  Its time-run counterpart is the stress history of each monitored fastener read at the instant the
 front bogie centre stands over it, minus the smooth run's value at the same instant (the dynamic part
 σ_d, linear in the profile to first order).  Its variance is the mean square over the fasteners whose instant
-lies ``SETTLE_M`` after the start (the start transient has decayed, :data:`vtdaf.model.diagnosis.SETTLE_M`) and
+lies ``SETTLE_M`` after the start (the start transient has decayed, :data:`vtdaf.model.sine_response.SETTLE_M`) and
 1 m before the end of the run; on this short track that is 41 fasteners from 36.2 m to 61.4 m (the DAF
 stretch proper, 22.4-43.8 m, has its front-bogie instants in the first 23 m of the run, within the start
 transient).  The measured drop of a seed is ``1 - MS(cut) / MS(full)``; over ``SEEDS`` its mean and standard
@@ -23,7 +23,7 @@ speed, for the two octaves that carry the most weight at 250 and 350 km/h (0.8-1
 **The tolerance**, on ``|measured - W|``, is the model's part plus three standard errors of the seeds:
 
 * The model's part.  Against the moving car of the time runs the standing car's ``|H|`` errs by 17-27 % at
-  the foundation resonance (about 40 Hz) at 300-400 km/h (:mod:`vtdaf.model.diagnosis`,
+  the foundation resonance (about 40 Hz) at 300-400 km/h (:mod:`vtdaf.model.sine_response`,
   tests/test_diagnosis.py), i.e. the stress variance by a factor down to q = (1 - 0.27)² = 0.53.  The
   largest change of one octave's share W that such an error can make is when it falls on that octave alone
   (or on all the others alone): W becomes ``W q / (W q + 1 - W)`` (or ``W / (W + (1 - W) q)``), so the model's
@@ -67,7 +67,7 @@ SPEEDS_KMH = (250.0, 350.0)
 SEEDS = range(32)
 #: λ of the profiles: lambda_scale(0.632) = 1.00, the mean spectrum of the weights.
 LAM = 0.632
-#: Distance into the run from which the front-bogie instants are used [m] (vtdaf.model.diagnosis.SETTLE_M).
+#: Distance into the run from which the front-bogie instants are used [m] (vtdaf.model.sine_response.SETTLE_M).
 SETTLE_M = 15.0
 #: The standing car's error in |H| against the moving car at the foundation resonance, 300-400 km/h (top of 17-27 %).
 H_ERROR = 0.27

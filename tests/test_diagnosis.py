@@ -1,6 +1,7 @@
-"""The frequency diagnosis (vtdaf.model.diagnosis): its coupled frequency solve against a dense solve of the whole
-assembled system, static and one-DOF limits, the moving-roughness transfer against time runs of the
-production kernel over single-wavelength profiles, and the spectra and characteristic frequencies.
+"""The frequency diagnosis (vtdaf.model.frequency_response, sine_response, history_spectra and diagnosis): its
+coupled frequency solve against a dense solve of the whole assembled system, static and one-DOF limits, the
+moving-roughness transfer against time runs of the production kernel over single-wavelength profiles, and the
+spectra and characteristic frequencies.
 
 Default parameters (vtdaf.model.params).  The solver checks use a 12-slab track (68.04 m, 108 fasteners, 4 bases);
 the time-run checks the paper's 306 m track with a 120 m run, so that the car runs over 6 bases.
@@ -11,6 +12,9 @@ import pandas as pd
 import pytest
 
 from vtdaf.model import diagnosis as dg
+from vtdaf.model import frequency_response as fresp
+from vtdaf.model import history_spectra as hs
+from vtdaf.model import sine_response as sr
 from vtdaf import io
 from vtdaf.model import params
 from vtdaf.model.kernels import VEH_G_HERTZ, VEH_MW
@@ -72,7 +76,7 @@ def test_coupled_solve_equals_the_dense_assembled_system(rail_modes):
     rail mode (108) and with 60 of them."""
     model = _small_model(rail_modes=rail_modes)
     f = np.array([0.7, 9.0, 43.0, 160.0])
-    rec = dg.receptances(model, f)
+    rec = fresp.receptances(model, f)
     g_s, g_p = _dense_coupled(model, rec.x_car_m, rec.fastener, f)
     assert np.max(np.abs(rec.stress_Pa_m - g_s) / np.abs(g_s).max(axis=1, keepdims=True)) < 1e-8
     assert np.max(np.abs(rec.force_N_m - g_p) / np.abs(g_p).max(axis=(1, 2), keepdims=True)) < 1e-8
@@ -80,7 +84,7 @@ def test_coupled_solve_equals_the_dense_assembled_system(rail_modes):
 
 def test_sine_transform_product_equals_the_matrix_product(small):
     """R^T y by the kernel's type-II sine transform (fasteners at (i + 1/2) l_s) = the explicit product."""
-    td = dg.TrackDynamics(small.track, small.system)
+    td = fresp.TrackDynamics(small.track, small.system)
     assert td._dst
     loads = small.track.rail_shape(np.array([20.0, 30.5]))[:, :small.system.n_rail]
     fast = td.solve(2 * np.pi * 43.0, loads, np.array([40]))
@@ -91,13 +95,13 @@ def test_sine_transform_product_equals_the_matrix_product(small):
 
 
 def test_reference_position_puts_the_front_bogie_over_a_base_middle(small):
-    x_car, i = dg.reference_position(small)
+    x_car, i = fresp.reference_position(small)
     t = small.track
     mid = t.base_x0[t.fastener_base[i]] + 0.5 * t.base_modes.length_m
     assert abs(t.fastener_x[i] - mid) < 1e-9                     # 27 fasteners: the 14th is the middle
     assert x_car + 0.5 * (small.car.wheel_offsets[0] + small.car.wheel_offsets[1]) == pytest.approx(t.fastener_x[i])
     with pytest.raises(ValueError, match="off the"):
-        dg.receptances(small, [10.0], x_car_m=2.0)
+        fresp.receptances(small, [10.0], x_car_m=2.0)
 
 
 def test_static_limits_against_the_static_solver(small):
@@ -106,14 +110,14 @@ def test_static_limits_against_the_static_solver(small):
     G_P = -(I/k_H + Phi K^-1 Phi^T)^-1; (c) the free car is statically determinate, so its wheel forces
     (and the stress) vanish as f^2 (the premise of the quasi-static sigma_0)."""
     m, t = small, small.track
-    x_car, i = dg.reference_position(m)
+    x_car, i = fresp.reference_position(m)
     f0 = np.array([1e-3])
-    rec = dg.receptances(m, f0)
+    rec = fresp.receptances(m, f0)
     q = static_solve(m.system, rail_load_vector(t, m.system, np.array([t.fastener_x[i]]), np.array([1.0])))
     static_stress = subgrade_stress_readout(t, m.system)[i] @ q
     assert rec.point_stress_Pa_N[0].real == pytest.approx(static_stress, rel=1e-6)
 
-    held = dg.receptances(m, f0, wheels_held=True)
+    held = fresp.receptances(m, f0, wheels_held=True)
     x_w = x_car + m.car.wheel_offsets
     flex = np.column_stack([t.rail_shape(x_w)[:, :m.system.n_rail] @ static_solve(
         m.system, rail_load_vector(t, m.system, x_w[j:j + 1], np.array([1.0])))[:m.system.n_rail]
@@ -121,7 +125,7 @@ def test_static_limits_against_the_static_solver(small):
     g_static = -np.linalg.inv(np.eye(4) / held.contact_stiffness_N_m + flex)
     assert np.max(np.abs(held.force_N_m[0] - g_static)) / np.abs(g_static).max() < 1e-5
 
-    low = dg.receptances(m, [0.01, 0.02])
+    low = fresp.receptances(m, [0.01, 0.02])
     ratio = np.abs(low.force_N_m[0]) / np.abs(low.force_N_m[1])
     assert np.all(np.abs(ratio[np.abs(low.force_N_m[1]) > 1e-3 * np.abs(low.force_N_m[1]).max()] - 0.25) < 0.01)
     assert np.abs(low.force_N_m[0]).max() < 1e-6 * held.contact_stiffness_N_m
@@ -133,7 +137,7 @@ def test_contact_forces_one_dof_closed_form():
     mass, kh = 890.0, 1.19e9
     for f in (10.0, 150.0, 184.0, 400.0):
         w = 2 * np.pi * f
-        g = dg.contact_forces(np.zeros((1, 1)), np.array([[-1.0 / (mass * w * w)]]), kh)
+        g = fresp.contact_forces(np.zeros((1, 1)), np.array([[-1.0 / (mass * w * w)]]), kh)
         assert g[0, 0] == pytest.approx(kh * mass * w * w / (kh - mass * w * w), rel=1e-12)
 
 
@@ -142,7 +146,7 @@ def test_vehicle_receptance_limits(small):
     others; near 0 the free car moves as a rigid body, so the receptances grow as 1/w^2 together."""
     car = small.car
     w = 2 * np.pi * 2000.0
-    r = dg.vehicle_receptance(car, w)
+    r = fresp.vehicle_receptance(car, w)
     assert np.allclose(np.diag(r), -1.0 / (car.veh[VEH_MW] * w * w), rtol=2e-3)
     assert np.abs(r - np.diag(np.diag(r))).max() < 1e-3 * np.abs(np.diag(r)).max()
     assert np.allclose(r, r.T, rtol=1e-10, atol=0)
@@ -155,22 +159,22 @@ RUN_M = 120.0
 
 @pytest.fixture(scope="module")
 def time_check(paper):
-    """H of Eq. (D5) at each (v, L) and the time runs' response (dg.sine_response, 0.01 mm), one smooth run
+    """H of Eq. (D5) at each (v, L) and the time runs' response (sr.sine_response, 0.01 mm), one smooth run
     per speed; (200, 1.25) also at 0.02 mm for linearity."""
-    td = dg.TrackDynamics(paper.track, paper.system)
-    mon = dg.check_fasteners(paper, RUN_M)
+    td = fresp.TrackDynamics(paper.track, paper.system)
+    mon = sr.check_fasteners(paper, RUN_M)
     zero = np.zeros(int(paper.track.length_m / paper.cfg.irregularity.dx_m) + 2)
     smooth, out = {}, {}
     for v, wl in CASES:
         if v not in smooth:
             smooth[v] = run_dynamic(paper, v, zero, paper.cfg.irregularity.dx_m, monitored=list(mon),
                                     run_length_m=RUN_M)
-        rec = dg.receptances(paper, [v / 3.6 / wl], track_dynamics=td)
-        h = dg.profile_transfer(rec, v)[0][0]
+        rec = fresp.receptances(paper, [v / 3.6 / wl], track_dynamics=td)
+        h = fresp.profile_transfer(rec, v)[0][0]
         scale = np.abs(rec.stress_Pa_m[0]).sum()
-        run = dg.sine_response(paper, v, wl, 1e-5, smooth=smooth[v], run_length_m=RUN_M)
+        run = sr.sine_response(paper, v, wl, 1e-5, smooth=smooth[v], run_length_m=RUN_M)
         out[v, wl] = (h, scale, run)
-    out["linear"] = dg.sine_response(paper, 200.0, 1.25, 2e-5, smooth=smooth[200.0], run_length_m=RUN_M)
+    out["linear"] = sr.sine_response(paper, 200.0, 1.25, 2e-5, smooth=smooth[200.0], run_length_m=RUN_M)
     return out
 
 
@@ -226,9 +230,9 @@ def test_time_response_is_linear_in_the_amplitude(time_check):
 def test_spectra_of_a_sinusoid_on_a_trend():
     t = np.arange(0, 4.0, 2e-4)
     y = 3.0 + 5.0 * t + 2.5 * np.sin(2 * np.pi * 40.0 * t)
-    f, a = dg.amplitude_spectrum(t, y)
+    f, a = hs.amplitude_spectrum(t, y)
     assert f[np.argmax(a)] == pytest.approx(40.0) and a.max() == pytest.approx(2.5, rel=1e-3)
-    f, a = dg.welch_amplitude(t, y)
+    f, a = hs.welch_amplitude(t, y)
     assert f[np.argmax(a)] == pytest.approx(40.0) and a.max() == pytest.approx(2.5, rel=1e-2)
 
 
@@ -243,7 +247,7 @@ def test_irregularity_band_maps_an_open_band_to_four_samples():
 
 
 def test_characteristic_frequencies(small):
-    rec = dg.receptances(small, dg.frequency_grid(5.0, 300.0, 40))
+    rec = fresp.receptances(small, fresp.frequency_grid(5.0, 300.0, 40))
     fr = dg.characteristic_frequencies(small, rec, [200.0, 400.0], (2.0, 200.0))
     by = {(r.name, r.v_kmh if np.isfinite(r.v_kmh) else None): r.f_Hz for r in fr.itertuples()}
     for name, f in uncoupled_frequencies_hz(small.cfg).items():
@@ -262,19 +266,19 @@ def test_diagnosis_tables_write_with_units(small, tmp_path):
 
     hist, _ = history_table(run, 300.0, 0.632, 0)
     transfer, spectra, freqs, info = dg.diagnosis_tables(small, [hist], speeds_kmh=[200.0, 300.0],
-                                                   f_hz=dg.frequency_grid(1.0, 100.0, 8))
+                                                   f_hz=fresp.frequency_grid(1.0, 100.0, 8))
     assert len(transfer) == 16 and transfer["stress_transfer_kPa_mm"].notna().all()
-    assert info["fastener"] == dg.reference_position(small)[1]
+    assert info["fastener"] == fresp.reference_position(small)[1]
     assert set(spectra["signal"]) == {"subgrade_stress", "wheel1_force"}
     assert (spectra["fastener"] == run.monitored[0]).all()
     # the workflow's two jobs (rules diagnosis and diagnosis_spectra): the same tables, the histories read
     # one at a time by a generator
-    parts = dg.frequency_tables(small, speeds_kmh=[200.0, 300.0], f_hz=dg.frequency_grid(1.0, 100.0, 8))
+    parts = dg.frequency_tables(small, speeds_kmh=[200.0, 300.0], f_hz=fresp.frequency_grid(1.0, 100.0, 8))
     pd.testing.assert_frame_equal(parts[0], transfer, check_exact=True)
     pd.testing.assert_frame_equal(parts[1], freqs, check_exact=True)
     assert parts[2] == info
-    pd.testing.assert_frame_equal(dg.spectra_table(h for h in [hist]), spectra, check_exact=True)
-    for df, units, name in ((transfer, dg.TRANSFER_UNITS, "t"), (spectra, dg.SPECTRA_UNITS, "s"),
+    pd.testing.assert_frame_equal(hs.spectra_table(h for h in [hist]), spectra, check_exact=True)
+    for df, units, name in ((transfer, dg.TRANSFER_UNITS, "t"), (spectra, hs.SPECTRA_UNITS, "s"),
                             (freqs, dg.FREQUENCY_UNITS, "f")):
         p = io.write_table(df, tmp_path / f"{name}.parquet", kind=f"diagnosis_{name}", units=units)
         back = io.read_table(p)
@@ -285,5 +289,5 @@ def test_diagnosis_tables_write_with_units(small, tmp_path):
 
     assert not is_blank(fig_diagnosis(transfer, spectra, freqs, tmp_path / "diagnosis.png"))
     # with no history the spectra panels say so; the transfer is drawn all the same
-    empty = dg.diagnosis_tables(small, [], speeds_kmh=[300.0], f_hz=dg.frequency_grid(1.0, 100.0, 8))
+    empty = dg.diagnosis_tables(small, [], speeds_kmh=[300.0], f_hz=fresp.frequency_grid(1.0, 100.0, 8))
     assert empty[1].empty and not is_blank(fig_diagnosis(*empty[:3], tmp_path / "empty.png"))

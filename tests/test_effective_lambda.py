@@ -14,7 +14,7 @@ from scipy import integrate
 from vtdaf.inspection import effective_lambda as el
 from vtdaf.inspection import lambda_fit as lf
 from vtdaf.model import daf_wavelengths as dw
-from vtdaf.model import diagnosis, params
+from vtdaf.model import frequency_response, params
 from vtdaf.model.irregularity import mean_psd
 from vtdaf.model.simulate import build_model
 
@@ -49,9 +49,9 @@ def test_the_interpolated_transfer_is_the_direct_solve(model, rec):
     within 1 % of |H| (or of a hundredth of the largest |H| in a wheelbase notch)."""
     rng = np.random.default_rng(7)
     f = np.sort(np.exp(rng.uniform(np.log(1.0), np.log(1400.0), 40)))
-    direct = diagnosis.receptances(model, f)
+    direct = frequency_response.receptances(model, f)
     for v in (200.0, 350.0, 500.0):
-        h_direct, _ = diagnosis.profile_transfer(direct, v)
+        h_direct, _ = frequency_response.profile_transfer(direct, v)
         h = dw.stress_transfer(rec, f / (v / 3.6), v)
         err = np.abs(h - h_direct)
         assert np.all(err <= 0.01 * np.abs(h_direct) + 0.01 * np.abs(h_direct).max()), (v, err.max())

@@ -4,11 +4,12 @@ from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
 from vtdaf.model import diagnosis as dg
+from vtdaf.model.naming import DIAGNOSIS_LAM, DIAGNOSIS_SEED
 from vtdaf import io
 from vtdaf.model.simulate import build_model
 
 transfer, frequencies, info = dg.frequency_tables(build_model(cfg), speeds_kmh=snakemake.params.speeds)
-meta = dict(config=cfg, scenario=ws.scenario_meta(lam=dg.DIAGNOSIS_LAM, seed=dg.DIAGNOSIS_SEED),
+meta = dict(config=cfg, scenario=ws.scenario_meta(lam=DIAGNOSIS_LAM, seed=DIAGNOSIS_SEED),
             extra={"transfer_at": info})
 io.write_table(transfer, snakemake.output.transfer, kind="diagnosis_transfer", units=dg.TRANSFER_UNITS, **meta)
 io.write_table(frequencies, snakemake.output.frequencies, kind="diagnosis_frequencies", units=dg.FREQUENCY_UNITS,

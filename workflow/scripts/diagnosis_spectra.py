@@ -3,10 +3,11 @@ spectra are due; the table's metadata names where the transfer was computed, as 
 from vtdaf import workflow_support as ws
 
 cfg = ws.start_script(snakemake)
-from vtdaf.model import diagnosis as dg
+from vtdaf.model import history_spectra as hs
+from vtdaf.model.naming import DIAGNOSIS_LAM, DIAGNOSIS_SEED
 from vtdaf import io
 
-spectra = dg.spectra_table(io.read_table(p, kind="history") for p in snakemake.input.histories)
+spectra = hs.spectra_table(io.read_table(p, kind="history") for p in snakemake.input.histories)
 info = io.read_metadata(snakemake.input.transfer)["transfer_at"]
-io.write_table(spectra, snakemake.output.spectra, kind="diagnosis_spectra", units=dg.SPECTRA_UNITS, config=cfg,
-               scenario=ws.scenario_meta(lam=dg.DIAGNOSIS_LAM, seed=dg.DIAGNOSIS_SEED), extra={"transfer_at": info})
+io.write_table(spectra, snakemake.output.spectra, kind="diagnosis_spectra", units=hs.SPECTRA_UNITS, config=cfg,
+               scenario=ws.scenario_meta(lam=DIAGNOSIS_LAM, seed=DIAGNOSIS_SEED), extra={"transfer_at": info})

@@ -1,8 +1,8 @@
 """The DAF's own wavelengths: how much of the dynamic stress each wavelength of the profile makes, per speed.
 
 To first order the dynamic stress under a fastener is the profile filtered by the transfer ``H(n; v)`` of
-the linearised car on its track (:mod:`vtdaf.model.diagnosis`, Eq. D5: the receptances of the standing car,
-the wheels' phases ``e^(i 2 pi n a_j)``).  Under a profile of one-sided PSD ``S(n) = s(n) S̄(n)`` (paper
+the linearised car on its track (:mod:`vtdaf.model.frequency_response`, Eq. D5: the receptances of the standing
+car, the wheels' phases ``e^(i 2 pi n a_j)``).  Under a profile of one-sided PSD ``S(n) = s(n) S̄(n)`` (paper
 Eq. 7 with a scale ``s`` that may vary with the wavenumber n [1/m]) the dynamic stress variance is::
 
     Var sigma_d(v) = ∫ |H(n; v)|² s(n) S̄(n) dn                                                       (W1)
@@ -17,7 +17,7 @@ wavenumbers ``[n_a, n_b]`` carry at a uniform ``s`` is::
 the wavenumber n excites ``f = n v``: the waves 0.1-0.4 m are 200-1400 Hz at 300-500 km/h, so the transfer
 is evaluated up to :data:`F_MAX_HZ` (the diagnosis's own grid stops at 300 Hz).
 
-What (W1) leaves out is what the standing car leaves out (:mod:`vtdaf.model.diagnosis`): at the foundation
+What (W1) leaves out is what the standing car leaves out (:mod:`vtdaf.model.sine_response`): at the foundation
 resonance at 300-400 km/h the moving car's response is 17-27 % below ``|H|``, so the weights of the octaves
 about 40 Hz are an upper bound there; and the peak factor of the DAF, the contact's nonlinearity and loss of
 contact are outside any variance.  tests/test_effective_lambda.py checks the interpolated transfer against
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vtdaf.model.diagnosis import F_MIN_HZ, Receptances, frequency_grid, receptances
+from vtdaf.model.frequency_response import F_MIN_HZ, Receptances, frequency_grid, receptances
 from vtdaf.model.simulate import KMH
 
 __all__ = ["F_MAX_HZ", "N_FREQUENCIES", "N_WAVENUMBERS", "VarianceWeights", "stress_receptances",
@@ -39,7 +39,7 @@ __all__ = ["F_MAX_HZ", "N_FREQUENCIES", "N_WAVENUMBERS", "VarianceWeights", "str
 
 #: Top of the transfer's frequency grid [Hz]: 500 km/h over the 0.1 m short end of the default band is 1389 Hz.
 F_MAX_HZ = 1500.0
-#: Frequencies of the grid, log-spaced from :data:`vtdaf.model.diagnosis.F_MIN_HZ`: steps of 3.0 %.  Against a
+#: Frequencies of the grid, log-spaced from :data:`vtdaf.model.frequency_response.F_MIN_HZ`: steps of 3.0 %.  Against a
 #: grid of 600 (1.5 %) the octave shares of (W2) move by at most 1.6e-3 at 200-500 km/h on the short test track
 #: (150: 7.5e-3).  On the paper's track the grid takes about 9 s with one BLAS thread (the workflow's job:
 #: 9.7 s with the model build) and 23 s with OpenBLAS's two threads (the command line).
@@ -49,7 +49,7 @@ N_WAVENUMBERS = 20000
 
 
 def stress_receptances(model, f_max_hz: float = F_MAX_HZ, n: int = N_FREQUENCIES) -> Receptances:
-    """:func:`vtdaf.model.diagnosis.receptances` of the model on the log grid ``F_MIN_HZ``-``f_max_hz`` [Hz]
+    """:func:`vtdaf.model.frequency_response.receptances` of the model on the log grid ``F_MIN_HZ``-``f_max_hz`` [Hz]
     (``n`` frequencies): the per-wheel stress receptances every speed's weights are made from."""
     return receptances(model, frequency_grid(F_MIN_HZ, f_max_hz, n))
 
@@ -64,7 +64,7 @@ def stress_transfer(rec: Receptances, n_per_m, v_kmh: float) -> np.ndarray:
     """``H(n; v)`` of Eq. D5 [Pa/m] at wavenumbers ``n_per_m`` [1/m] and speed ``v_kmh`` [km/h]: each wheel's
     receptance interpolated in log f (real and imaginary parts, linearly) at ``f = n v``, then the wheels'
     phases applied exactly (they make the wheelbase notches).  Below the grid the receptances fall as f²
-    (the statically determinate car keeps its static loads, :mod:`vtdaf.model.diagnosis`); ValueError when a
+    (the statically determinate car keeps its static loads, :mod:`vtdaf.model.frequency_response`); ValueError when a
     frequency lies above it."""
     n = np.asarray(n_per_m, dtype=float)
     if not np.isfinite(v_kmh) or v_kmh <= 0:
