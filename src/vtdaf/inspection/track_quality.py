@@ -30,7 +30,7 @@ import numpy as np
 from scipy import signal
 
 # The profile generator's own checks of a real number and of a wavelength band, with the same messages.
-from vtdaf.model.irregularity import _check_band, _is_real
+from vtdaf.model.irregularity import check_band, is_real
 
 __all__ = [
     "MEASURES",
@@ -75,7 +75,7 @@ _STEP_RTOL = 1e-9
 
 
 def _check_positive(name, value, unit="m"):
-    if not (_is_real(value) and math.isfinite(value) and value > 0):
+    if not (is_real(value) and math.isfinite(value) and value > 0):
         raise ValueError(f"{name} must be finite and > 0 [{unit}]: got {value!r}")
     return float(value)
 
@@ -479,7 +479,7 @@ def bandpass(profile, dx, wavelength_min_m, wavelength_max_m, *, method="ideal",
     """
     dx = _check_positive("dx", dx)
     y = _check_profile(profile)
-    lo, hi = _check_band(wavelength_min_m, wavelength_max_m)
+    lo, hi = check_band(wavelength_min_m, wavelength_max_m)
     _check_nyquist(lo, dx)
     x_m = dx * np.arange(y.size)
     if method == "ideal":
@@ -518,7 +518,7 @@ def bandpass_transfer(n, wavelength_min_m, wavelength_max_m, *, method="ideal", 
     numpy.ndarray
         ``|H(n)|`` [-], shape of ``n``.
     """
-    lo, hi = _check_band(wavelength_min_m, wavelength_max_m)
+    lo, hi = check_band(wavelength_min_m, wavelength_max_m)
     n = _check_n(n)
     if method == "ideal":
         inside = (n >= (1.0 / hi) * (1 - 1e-12)) & (n <= (1.0 / lo) * (1 + 1e-12))

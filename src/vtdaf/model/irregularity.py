@@ -279,12 +279,12 @@ def psd(
     )
 
 
-def _check_band(wavelength_min_m, wavelength_max_m):
-    """A wavelength band [m], both ends finite and > 0, min < max; returned as floats (also used by
-    :mod:`vtdaf.inspection.track_quality`)."""
+def check_band(wavelength_min_m, wavelength_max_m):
+    """A wavelength band [m], both ends finite and > 0, min < max; returned as floats (ValueError naming the
+    end otherwise; also the band-pass measures' check of their band)."""
     for name, value in (("wavelength_min_m", wavelength_min_m),
                         ("wavelength_max_m", wavelength_max_m)):
-        if not (_is_real(value) and math.isfinite(value) and value > 0):
+        if not (is_real(value) and math.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be finite and > 0 [m]: got {value!r}")
     if not wavelength_min_m < wavelength_max_m:
         raise ValueError(
@@ -294,7 +294,8 @@ def _check_band(wavelength_min_m, wavelength_max_m):
     return float(wavelength_min_m), float(wavelength_max_m)
 
 
-def _is_real(value):
+def is_real(value):
+    """Whether ``value`` is a real number and not a bool (``True`` is a ``numbers.Real`` too)."""
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
@@ -348,7 +349,7 @@ def band_variance(
         Variance of the profile [m²]; its square root is the standard deviation.
     """
     scale = lambda_scale(lam)
-    _check_band(wavelength_min_m, wavelength_max_m)
+    check_band(wavelength_min_m, wavelength_max_m)
     amp, alpha, bp = _check_spectrum(segments, breakpoints)
     factor = _table_factor("m2", sided, psd_unit, statistic)
     lo, hi = np.array([1.0 / wavelength_max_m]), np.array([1.0 / wavelength_min_m])
@@ -453,11 +454,11 @@ def generate_profile(
     ValueError
         If any argument is outside its range; the message names it.
     """
-    if not (_is_real(length_m) and math.isfinite(length_m) and length_m > 0):
+    if not (is_real(length_m) and math.isfinite(length_m) and length_m > 0):
         raise ValueError(f"length_m must be finite and > 0 [m]: got {length_m!r}")
-    _check_band(wavelength_min_m, wavelength_max_m)
+    check_band(wavelength_min_m, wavelength_max_m)
     dx_max = wavelength_min_m / 4.0
-    if not (_is_real(dx_m) and 0 < dx_m <= dx_max):
+    if not (is_real(dx_m) and 0 < dx_m <= dx_max):
         raise ValueError(
             f"dx_m must be in (0, wavelength_min_m/4] = (0, {dx_max!r}] [m] so the "
             f"shortest wavelength has >= 4 samples: got {dx_m!r}"
@@ -466,7 +467,7 @@ def generate_profile(
         raise ValueError(f"seed must be a non-negative int: got {seed!r}")
     if coefficients not in COEFFICIENTS:
         raise ValueError(f"coefficients must be one of {list(COEFFICIENTS)}: got {coefficients!r}")
-    if not (_is_real(generation_length_m) and math.isfinite(generation_length_m) and generation_length_m >= 0):
+    if not (is_real(generation_length_m) and math.isfinite(generation_length_m) and generation_length_m >= 0):
         raise ValueError(f"generation_length_m must be finite and >= 0 [m]: got {generation_length_m!r}")
     scale = lambda_scale(lam)
 
@@ -556,7 +557,7 @@ def periodogram(eta_m, dx_m):
     eta = np.asarray(eta_m, dtype=float)
     if eta.ndim != 1 or eta.size < 2:
         raise ValueError(f"eta_m must be one-dimensional with >= 2 samples: got shape {eta.shape}")
-    if not (_is_real(dx_m) and math.isfinite(dx_m) and dx_m > 0):
+    if not (is_real(dx_m) and math.isfinite(dx_m) and dx_m > 0):
         raise ValueError(f"dx_m must be finite and > 0 [m]: got {dx_m!r}")
     n = eta.size
     spec = np.fft.rfft(eta)
