@@ -27,6 +27,7 @@ import numpy as np
 from vtdaf import paper
 from vtdaf.inspection import lambda_fit as lf
 from vtdaf.inspection import track_quality as tq
+from vtdaf.inspection.chord_measures import mcr_worst
 from vtdaf.inspection.records import Record, band_limit, band_limit_gain
 from vtdaf.model.irregularity import lambda_scale, shortest_wavelength
 
@@ -156,11 +157,7 @@ def measure_along(z_m: np.ndarray, dx_m: float, name: str) -> tuple[np.ndarray, 
     band-pass profiles."""
     spec = tq.MEASURES[name]
     if spec["kind"] == "mcr":
-        y, k_p, n_s, n_c, x_start, _ = tq._mcr_parts(z_m, dx_m, spec["chord_m"], spec["spacing_m"],
-                                                     spec["pairs"])
-        worst = np.zeros(x_start.size)
-        for col in tq._mcr_columns(y, k_p, n_s, n_c):
-            np.maximum(worst, np.abs(col), out=worst)
+        x_start, worst = mcr_worst(z_m, dx_m, spec["chord_m"], spec["spacing_m"], pairs=spec["pairs"])
         return x_start + 0.5 * spec["chord_m"], worst
     x, values = tq.measure(z_m, dx_m, name)
     return x, np.abs(values)
