@@ -35,8 +35,9 @@ _PKG = Path(vtdaf.__file__).parent
 
 
 def _layer(*rooms, skip=()):
-    """Sources of the package's top-level modules and of the named subpackages, less ``skip`` (file names)."""
-    files = [*_PKG.glob("*.py"), *(p for room in rooms for p in (_PKG / room).glob("*.py"))]
+    """Sources of the package's top-level modules and of the named subpackages (with theirs: model/kernels/),
+    less ``skip`` (file names)."""
+    files = [*_PKG.glob("*.py"), *(p for room in rooms for p in (_PKG / room).rglob("*.py"))]
     return sorted(str(p) for p in files if p.name not in ("cli.py", "__main__.py", *skip))
 
 
