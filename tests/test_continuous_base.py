@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from vtdaf.model import kernels as dyn
 from vtdaf.model import params
 from vtdaf.model import simulate as sim
 from vtdaf.model import system as sy
 from vtdaf.model import track as trk
+from vtdaf.model.kernels.layout import TRACK_FULL
 
 W = 69.45e3  # static wheel load per rail [N] (Table 1: 138.9 kN per axle)
 
@@ -206,11 +206,11 @@ def test_stable_time_step_includes_the_base_modes():
     jointed = sim.build_model(params.load_config(overrides={"track": {"n_slabs": 9},
                                                             "solver": {"start_offset_m": 22.0, "run_length_m": 24.0}}))
     derived = sim.build_model(_cfg(9, 22.0, 24.0))
-    lim_j = jointed.stability(dyn.TRACK_FULL, with_car=False)
-    lim_d = derived.stability(dyn.TRACK_FULL, with_car=False)
+    lim_j = jointed.stability(TRACK_FULL, with_car=False)
+    lim_d = derived.stability(TRACK_FULL, with_car=False)
     assert lim_d.governing == "rail" and lim_d.dt_max_s == pytest.approx(lim_j.dt_max_s, rel=1e-3)
     many = sim.build_model(_cfg(9, 22.0, 24.0, continuous_base_modes=200))
-    lim = many.stability(dyn.TRACK_FULL, with_car=False)
+    lim = many.stability(TRACK_FULL, with_car=False)
     tr = many.track
     m_b = tr.base_modes.mass_per_length_kg_m
     w_base = np.sqrt(tr.base_modes.omega2[-1] + (tr.k_sub + tr.k_scc) / m_b)

@@ -10,10 +10,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf.model import diagnosis as dg
 from vtdaf import io
+from vtdaf.model import diagnosis as dg
 from vtdaf.model import params
-from vtdaf.model.kernels import VEH_G_HERTZ, VEH_MW
+from vtdaf.model.kernels.layout import VEH_G_HERTZ, VEH_MW
 from vtdaf.model.simulate import build_model, run_dynamic
 from vtdaf.model.system import rail_load_vector, static_solve, subgrade_stress_readout
 from vtdaf.model.vehicle import hertz_stiffness, suspension_matrices, uncoupled_frequencies_hz

@@ -12,10 +12,12 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from vtdaf.model import kernels as dyn
 from vtdaf.model import irregularity as irr
 from vtdaf.model import simulate as sim
 from vtdaf.model import system as sy
+from vtdaf.model.kernels.explicit import accelerations_once
+from vtdaf.model.kernels.layout import (HIST_WHEEL_COLS, LOAD_CONSTANT, STATUS_NONFINITE, STATUS_OK, TRACK_FULL,
+                                        TRACK_RIGID_SUBSTRUCTURE)
 
 P = 70.0e3  # the moving load [N]
 
@@ -111,11 +113,11 @@ def test_discrete_fasteners_equal_winkler_in_modal_space(engine_cfg):
         qr, vr = np.zeros(n_f), np.zeros(n_f)
         qr[:nr] = rng.standard_normal(nr) * 1e-4
         vr[:nr] = rng.standard_normal(nr) * 1e-2
-        state = sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0, track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
-                                  load_mode=dyn.LOAD_CONSTANT, p_const=np.zeros(4))._replace(qr=qr, vr=vr)
-        ar = dyn.accelerations_once(0.0, state, *sim.kernel_args(
-            model, 10.0, np.zeros(4), 1.0, ramp_m=0.0, track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
-            load_mode=dyn.LOAD_CONSTANT, x_c0=30.0)).ar
+        state = sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0, track_mode=TRACK_RIGID_SUBSTRUCTURE,
+                                  load_mode=LOAD_CONSTANT, p_const=np.zeros(4))._replace(qr=qr, vr=vr)
+        ar = accelerations_once(0.0, state, *sim.kernel_args(
+            model, 10.0, np.zeros(4), 1.0, ramp_m=0.0, track_mode=TRACK_RIGID_SUBSTRUCTURE,
+            load_mode=LOAD_CONSTANT, x_c0=30.0)).ar
         expected = -(k_diag * qr[:nr] + c_diag * vr[:nr])
         np.testing.assert_allclose(ar[:nr], expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
 
@@ -140,11 +142,11 @@ def test_fryba_moving_load(engine_cfg, kernel_run, v_m_s):
     p_const = np.array([P, 0.0, 0.0, 0.0])
     i_mon = 52  # fastener at 33.08 m
     run = sim.run_dynamic(model, v_m_s * 3.6, np.zeros(4), 100.0, dt_s=2.5e-5,
-                          track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE, load_mode=dyn.LOAD_CONSTANT,
+                          track_mode=TRACK_RIGID_SUBSTRUCTURE, load_mode=LOAD_CONSTANT,
                           p_const=p_const, monitored=[i_mon])
     h = run.history
     # History columns (simulate.history_columns): 1 car position, 6 wheel 1 rail displacement, then per
-    # monitored fastener from dyn.HIST_WHEEL_COLS: fastener force first.
+    # monitored fastener from HIST_WHEEL_COLS: fastener force first.
     x_load = h[:, 1] + model.car.wheel_offsets[0]
     steady = (x_load > 25.0) & (x_load < 40.0)
     w_under = h[steady, 6]
@@ -159,7 +161,7 @@ def test_fryba_moving_load(engine_cfg, kernel_run, v_m_s):
     # Fastener force history: support reaction profile.
     s = tr.fastener_x[i_mon] - x_load
     near = np.abs(s) < 5.0
-    f_eng = h[near, dyn.HIST_WHEEL_COLS]
+    f_eng = h[near, HIST_WHEEL_COLS]
     f_trunc = np.array([cfg.fastener.spacing_m * (k * beam.w_fourier(si, kappa_c) - c * v_m_s *
                                                   beam.w_fourier(si, kappa_c, 1)) for si in s[near][::8]])
     np.testing.assert_allclose(f_eng[::8], f_trunc, rtol=0, atol=3e-3 * f_trunc.max())
@@ -167,10 +169,10 @@ def test_fryba_moving_load(engine_cfg, kernel_run, v_m_s):
     assert f_eng.max() == pytest.approx(f_full.max(), rel=0.03)
 
     # Final deflected shape: the same run again, 15 m, through the kernel integrating our state in place.
-    state = sim.initial_state(model, 0.0, 1.0, np.zeros(4), v_m_s, 0.0, track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
-                              load_mode=dyn.LOAD_CONSTANT, p_const=p_const)
-    kernel_run(model, v_m_s * 3.6, 15.0 / v_m_s, state, dt=2.5e-5, track_mode=dyn.TRACK_RIGID_SUBSTRUCTURE,
-               load_mode=dyn.LOAD_CONSTANT, p_const=p_const)
+    state = sim.initial_state(model, 0.0, 1.0, np.zeros(4), v_m_s, 0.0, track_mode=TRACK_RIGID_SUBSTRUCTURE,
+                              load_mode=LOAD_CONSTANT, p_const=p_const)
+    kernel_run(model, v_m_s * 3.6, 15.0 / v_m_s, state, dt=2.5e-5, track_mode=TRACK_RIGID_SUBSTRUCTURE,
+               load_mode=LOAD_CONSTANT, p_const=p_const)
     x_end = cfg.solver.start_offset_m + 15.0
     s_grid = np.linspace(-5.0, 5.0, 401)
     w_eng = tr.rail_shape(x_end + s_grid) @ state.qr
@@ -207,7 +209,7 @@ def test_unstable_time_step_is_refused(engine_cfg):
     """dt = 3e-4 s exceeds the stability limit of Zhai's method (highest rail mode, ~1.96e-4 s on the
     default track); run_dynamic refuses it before any step, naming solver.dt_s and the limit."""
     model = sim.build_model(engine_cfg())
-    lim = model.stability(dyn.TRACK_FULL)
+    lim = model.stability(TRACK_FULL)
     assert 1.0e-4 < lim.dt_max_s < 3.0e-4
     with pytest.raises(sim.SimulationError) as err:
         sim.run_dynamic(model, 300.0, np.zeros(4), 100.0, dt_s=3e-4)
@@ -222,19 +224,19 @@ def test_stability_limit_is_where_the_kernel_goes_unstable(engine_cfg, kernel_ru
     the governing mode is the highest rail mode k = N, omega ~ 8340-8380 rad/s); 9 slabs.  (How close:
     see test_every_accepted_time_step_is_stable.)"""
     model = sim.build_model(engine_cfg())
-    lim = model.stability(dyn.TRACK_FULL)
+    lim = model.stability(TRACK_FULL)
     assert lim.governing == "rail"
     p_const = np.full(4, model.car.static_wheel_load)
     for factor, ok in ((0.9, True), (1.1, False)):
         state = [np.array(a, dtype=float) for a in sim.initial_state(
-            model, 0.0, 1.0, np.zeros(4), 30.0, 0.0, load_mode=dyn.LOAD_CONSTANT, p_const=p_const)]
+            model, 0.0, 1.0, np.zeros(4), 30.0, 0.0, load_mode=LOAD_CONSTANT, p_const=p_const)]
         hist, status, step = kernel_run(model, 100.0, 0.1, state, dt=factor * lim.dt_max_s,
-                                        load_mode=dyn.LOAD_CONSTANT, p_const=p_const, expect_ok=False)
+                                        load_mode=LOAD_CONSTANT, p_const=p_const, expect_ok=False)
         if ok:
-            assert status == dyn.STATUS_OK
+            assert status == STATUS_OK
             assert np.nanmax(np.abs(hist[:, 6:10])) < 2e-3
         else:
-            assert status != dyn.STATUS_OK or np.nanmax(np.abs(hist[:, 6:10])) > 1.0
+            assert status != STATUS_OK or np.nanmax(np.abs(hist[:, 6:10])) > 1.0
 
 
 def _zhai_spectral_radius(k, c, dt):
@@ -264,13 +266,13 @@ def test_every_accepted_time_step_is_stable(engine_cfg, kernel_run):
     0.99 x the enforced limit: the exact spectral radius of Zhai's method on the assembled track (K, C),
     the kernel with constant loads (0.1 s), and a 400 km/h run with the car on a smooth rail (20 m)."""
     model = sim.build_model(engine_cfg())
-    lim = model.stability(dyn.TRACK_FULL, with_car=False)
+    lim = model.stability(TRACK_FULL, with_car=False)
     dt = 0.99 * lim.dt_max_s
     radius = float(_zhai_spectral_radius(model.system.k, model.system.c, dt))
     p_const = np.full(4, model.car.static_wheel_load)
     state = [np.array(a, dtype=float) for a in sim.initial_state(
-        model, 0.0, 1.0, np.zeros(4), 30.0, 0.0, load_mode=dyn.LOAD_CONSTANT, p_const=p_const)]
-    hist, status, _ = kernel_run(model, 100.0, 0.1, state, dt=dt, load_mode=dyn.LOAD_CONSTANT,
+        model, 0.0, 1.0, np.zeros(4), 30.0, 0.0, load_mode=LOAD_CONSTANT, p_const=p_const)]
+    hist, status, _ = kernel_run(model, 100.0, 0.1, state, dt=dt, load_mode=LOAD_CONSTANT,
                                  p_const=p_const, expect_ok=False)
     w_max = float(np.nanmax(np.abs(hist[:, 6:10])))
     try:
@@ -281,7 +283,7 @@ def test_every_accepted_time_step_is_stable(engine_cfg, kernel_run):
         car, car_ok = str(exc), False
     summary = (f"dt = {dt:.4g} s: spectral radius {radius:.4f}, constant-load kernel status {status} "
                f"max rail disp {w_max:.3g} m, car run: {car}")
-    assert radius <= 1.0 + 1e-9 and status == dyn.STATUS_OK and w_max < 2e-3 and car_ok, summary
+    assert radius <= 1.0 + 1e-9 and status == STATUS_OK and w_max < 2e-3 and car_ok, summary
 
 
 # --------------------------------------------------------------------------- guards
@@ -333,5 +335,5 @@ def test_kernel_nonfinite_guard_stops_at_the_right_step(engine_cfg, kernel_run, 
     v = 200.0 / 3.6
     state = [np.array(a, dtype=float) for a in sim.initial_state(model, 0.0, dx, np.zeros_like(profile), v, 0.0)]
     _, status, step = kernel_run(model, 200.0, 0.3, state, profile=profile, profile_dx=dx, expect_ok=False)
-    assert status == dyn.STATUS_NONFINITE
+    assert status == STATUS_NONFINITE
     assert step * 1e-4 == pytest.approx((30.0 - dx - 22.0) / v, abs=2e-4)

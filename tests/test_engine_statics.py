@@ -14,10 +14,12 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from vtdaf.model import kernels as dyn
 from vtdaf.model import simulate as sim
 from vtdaf.model import system as sy
 from vtdaf.model import track as trk
+from vtdaf.model.kernels.explicit import _accelerations, _frozen_scc, _update_active, accelerations_once, work_arrays
+from vtdaf.model.kernels.layout import (HIST_WHEEL_COLS, LOAD_CONSTANT, N_VEH_DOF, PHI_BOGIE1, PHI_BOGIE2, PHI_CAR,
+                                        TRACK_RIGID_RAIL, VEH_G_HERTZ, Z_BOGIE1, Z_BOGIE2, Z_CAR, Z_WHEEL, State)
 
 G = 9.81
 
@@ -62,12 +64,12 @@ def test_gravity_equilibrium_rigid_rail(engine_cfg, kernel_run):
     car = model.car
     p0 = wheel_load_from_masses(cfg)
     assert p0 == pytest.approx(138.9e3 / 2, rel=1e-3)  # paper Table 1: P_0 = 138.9 kN per axle
-    state = dyn.State(*(np.zeros_like(a) for a in sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0,
-                                                                    track_mode=dyn.TRACK_RIGID_RAIL)))
-    g_h = car.veh[dyn.VEH_G_HERTZ]
-    state.zv[dyn.Z_WHEEL:] = g_h * p0 ** (2.0 / 3.0)
-    state.zv[dyn.PHI_CAR] = state.zv[dyn.PHI_BOGIE1] = 5e-3
-    hist, _, _ = kernel_run(model, 1.0, 15.0, state, track_mode=dyn.TRACK_RIGID_RAIL)
+    state = State(*(np.zeros_like(a) for a in sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0,
+                                                                track_mode=TRACK_RIGID_RAIL)))
+    g_h = car.veh[VEH_G_HERTZ]
+    state.zv[Z_WHEEL:] = g_h * p0 ** (2.0 / 3.0)
+    state.zv[PHI_CAR] = state.zv[PHI_BOGIE1] = 5e-3
+    hist, _, _ = kernel_run(model, 1.0, 15.0, state, track_mode=TRACK_RIGID_RAIL)
     p_end = hist[-200:, 2:6]
     np.testing.assert_allclose(p_end, p0, rtol=1e-3)
     # Body and bogie positions: Hertz compression + primary + secondary static deflections, by hand.
@@ -75,8 +77,8 @@ def test_gravity_equilibrium_rigid_rail(engine_cfg, kernel_run):
     z_bogie = g_h * p0 ** (2 / 3) + (p0 - v.wheelset_mass_kg / 2 * G) / v.primary_stiffness_N_m
     z_body = z_bogie + v.car_body_mass_kg / 4 * G / v.secondary_stiffness_N_m
     zv = state.zv
-    np.testing.assert_allclose(zv[[dyn.Z_CAR, dyn.Z_BOGIE1, dyn.Z_BOGIE2]], [z_body, z_bogie, z_bogie], rtol=1e-4)
-    np.testing.assert_allclose(zv[[dyn.PHI_CAR, dyn.PHI_BOGIE1, dyn.PHI_BOGIE2]], 0.0, atol=1e-7)
+    np.testing.assert_allclose(zv[[Z_CAR, Z_BOGIE1, Z_BOGIE2]], [z_body, z_bogie, z_bogie], rtol=1e-4)
+    np.testing.assert_allclose(zv[[PHI_CAR, PHI_BOGIE1, PHI_BOGIE2]], 0.0, atol=1e-7)
 
 
 def test_gravity_equilibrium_full_track(engine_cfg, kernel_run):
@@ -89,7 +91,7 @@ def test_gravity_equilibrium_full_track(engine_cfg, kernel_run):
     cfg = engine_cfg(start_offset_m=33.0, run_length_m=10.0)  # wheels >= 13 m from the rail's supported ends
     model = sim.build_model(cfg)
     p0 = wheel_load_from_masses(cfg)
-    state = sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0, track_mode=dyn.TRACK_RIGID_RAIL)
+    state = sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0, track_mode=TRACK_RIGID_RAIL)
     assert not np.any(state.qr) and not np.any(state.qb)
     hist, _, _ = kernel_run(model, 5.0, 3.0, state)
     early = hist[:len(hist) // 30, 2:6]
@@ -123,7 +125,7 @@ def _random_track_state(system, seed):
 
 @pytest.mark.parametrize("variant", ["all_rail_modes", "fewer_rail_modes", "continuous", "continuous_sine_base"])
 def test_kernel_forces_equal_assembled_matrices(engine_cfg, variant):
-    """kernels.accelerations_once at a random track state equals -(K q + C v) + F of system.assemble.
+    """kernels.explicit.accelerations_once at a random track state equals -(K q + C v) + F of system.assemble.
 
     9 slabs (81 fasteners): all 81 rail modes (the last, k = N, enters the sine transforms at double
     weight), 70 rail modes, continuous slab and base (20 free-free FE modes each), or jointed slabs on one
@@ -140,11 +142,11 @@ def test_kernel_forces_equal_assembled_matrices(engine_cfg, variant):
     q, v = _random_track_state(system, 7)
     qr, qs, qb = system.split(q, tr)
     vr, vs, vb = system.split(v, tr)
-    state = dyn.State(qr, vr, qs, vs, qb, vb, np.zeros(dyn.N_VEH_DOF), np.zeros(dyn.N_VEH_DOF))
+    state = State(qr, vr, qs, vs, qb, vb, np.zeros(N_VEH_DOF), np.zeros(N_VEH_DOF))
     x_c0 = 0.5 * tr.length_m + 0.123
     for p_const in (np.zeros(4), np.array([7.0e4, 6.5e4, 7.2e4, 6.9e4])):
-        w = dyn.accelerations_once(0.0, state, *sim.kernel_args(
-            model, 10.0, np.zeros(4), 1.0, ramp_m=0.0, load_mode=dyn.LOAD_CONSTANT, p_const=p_const, x_c0=x_c0))
+        w = accelerations_once(0.0, state, *sim.kernel_args(
+            model, 10.0, np.zeros(4), 1.0, ramp_m=0.0, load_mode=LOAD_CONSTANT, p_const=p_const, x_c0=x_c0))
         ar, as_, ab, f_fast, wr_out = w.ar, w.as_, w.ab, w.f_fast, w.wr_out
         x_w = x_c0 + model.car.wheel_offsets
         f = sy.rail_load_vector(tr, system, x_w, p_const)
@@ -162,7 +164,7 @@ def test_kernel_forces_equal_assembled_matrices(engine_cfg, variant):
 def test_kernel_frozen_slabs_on_one_base_equal_assembled_matrices(engine_cfg):
     """With only some slabs active, the kernel's base accelerations (all base modes: the base is one body)
     and the active slabs' accelerations equal -(K q + C v) of system.assemble, the held slabs' SCC forces
-    entering through kernels._frozen_scc.  18 slabs, one sine base (160 modes), a random state; slabs 5-10
+    entering through kernels.explicit._frozen_scc.  18 slabs, one sine base (160 modes), a random state; slabs 5-10
     active.  Along the run the active set always holds the one base (act[2:4] = 0, 1)."""
     model = sim.build_model(engine_cfg(n_slabs=18, start_offset_m=45.0, run_length_m=26.0,
                                        track={"base_continuity": "continuous"}))
@@ -170,14 +172,14 @@ def test_kernel_frozen_slabs_on_one_base_equal_assembled_matrices(engine_cfg):
     q, v = _random_track_state(system, 11)
     qr, qs, qb = system.split(q, tr)
     vr, vs, vb = system.split(v, tr)
-    state = dyn.State(qr, vr, qs, vs, qb, vb, np.zeros(dyn.N_VEH_DOF), np.zeros(dyn.N_VEH_DOF))
-    run, trk = sim.kernel_args(model, 10.0, np.zeros(4), 1.0, ramp_m=0.0, load_mode=dyn.LOAD_CONSTANT, x_c0=50.0)
+    state = State(qr, vr, qs, vs, qb, vb, np.zeros(N_VEH_DOF), np.zeros(N_VEH_DOF))
+    run, trk = sim.kernel_args(model, 10.0, np.zeros(4), 1.0, ramp_m=0.0, load_mode=LOAD_CONSTANT, x_c0=50.0)
     start = trk.slab_f_start
-    w = dyn.work_arrays(state, run, trk)
+    w = work_arrays(state, run, trk)
     act = w.act
     act[:] = [5, 11, 0, 1, start[5], start[11]]
-    dyn._frozen_scc(qs, vs, tr.k_scc, tr.c_scc, tr.couple_slab, tr.couple_matrix, act, w.frozen_scc)
-    dyn._accelerations(0.0, state, run, trk, w)
+    _frozen_scc(qs, vs, tr.k_scc, tr.c_scc, tr.couple_slab, tr.couple_matrix, act, w.frozen_scc)
+    _accelerations(0.0, state, run, trk, w)
     as_, ab = w.as_, w.ab
     expected = -(system.k @ q + system.c @ v)
     size = np.abs(system.k) @ np.abs(q) + np.abs(system.c) @ np.abs(v)
@@ -188,7 +190,7 @@ def test_kernel_frozen_slabs_on_one_base_equal_assembled_matrices(engine_cfg):
     assert not np.any(as_[:5]) and not np.any(as_[11:])  # held slabs get no accelerations
     # the one base stays active wherever the car is, with the default 40 m window
     for x_c in (20.0, 51.0, 80.0):
-        dyn._update_active(x_c, 0.0, 40.0, trk.slab_x0, trk.slab_len, trk.base_x0, trk.base_len, start, act)
+        _update_active(x_c, 0.0, 40.0, trk.slab_x0, trk.slab_len, trk.base_x0, trk.base_len, start, act)
         assert (act[2], act[3]) == (0, 1) and act[1] - act[0] < tr.n_slabs
 
 
@@ -453,15 +455,15 @@ def test_free_slab_and_base_vibrate_at_closed_form_frequency(engine_cfg, kernel_
                      subgrade={"stiffness_N_m2": 1.0, "damping_N_s_m2": 0.0})
     model = sim.build_model(cfg)
     tr = model.track
-    state = dyn.State(*(np.zeros_like(a) for a in sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0,
-                                                                    load_mode=dyn.LOAD_CONSTANT, p_const=np.zeros(4))))
+    state = State(*(np.zeros_like(a) for a in sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0,
+                                                                load_mode=LOAD_CONSTANT, p_const=np.zeros(4))))
     modes = tr.slab_modes if body == "slab" else tr.base_modes
     (state.qs if body == "slab" else state.qb)[0, mode] = 1e-3
     f_fe = modes.frequencies_hz[mode]
     dt = 2e-5
     duration = 12.0 / f_fe
-    hist, _, _ = kernel_run(model, 1.0, duration, state, dt=dt, load_mode=dyn.LOAD_CONSTANT, monitored=(0,))
-    col = dyn.HIST_WHEEL_COLS + (1 if body == "slab" else 3)
+    hist, _, _ = kernel_run(model, 1.0, duration, state, dt=dt, load_mode=LOAD_CONSTANT, monitored=(0,))
+    col = HIST_WHEEL_COLS + (1 if body == "slab" else 3)
     f_meas = _zero_crossing_frequency(hist[:, 0], hist[:, col])
     ei = per_rail_bending_stiffness(cfg)[0 if body == "slab" else 1]
     length = 5.6 if body == "slab" else 16.99

@@ -13,9 +13,9 @@ import pytest
 import scipy.linalg as sl
 from scipy.optimize import least_squares
 
-from vtdaf.model import kernels as dyn
 from vtdaf.model import simulate as sim
 from vtdaf.model import vehicle as vh
+from vtdaf.model.kernels.layout import TRACK_RIGID_RAIL, VEH_G_HERTZ, VEH_MW, Z_CAR, Z_WHEEL, State
 
 UNDAMPED = {"vehicle": {"primary_damping_N_s_m": 0.0, "secondary_damping_N_s_m": 0.0}}
 
@@ -24,7 +24,7 @@ def linearised(car):
     """Stiffness (suspension + linearised contact on the wheels), damping and mass of the 10-DOF half car."""
     k, c = vh.suspension_matrices(car)
     k = k.copy()
-    k[dyn.Z_WHEEL:, dyn.Z_WHEEL:] += vh.hertz_stiffness(car.static_wheel_load, car.veh[dyn.VEH_G_HERTZ]) * np.eye(4)
+    k[Z_WHEEL:, Z_WHEEL:] += vh.hertz_stiffness(car.static_wheel_load, car.veh[VEH_G_HERTZ]) * np.eye(4)
     return k, c, np.diag(car.masses)
 
 
@@ -69,8 +69,8 @@ def test_hand_formulas_agree_with_eigen_solution(engine_cfg):
     k_series = 1 / (1 / v.secondary_stiffness_N_m + 1 / (2 * v.primary_stiffness_N_m))
     assert f[0] == pytest.approx(np.sqrt(2 * k_series / (v.car_body_mass_kg / 2)) / (2 * np.pi), rel=0.02)
     assert 0.6 < f[0] < 0.8 and 0.9 < f[1] < 1.1 and 6.0 < f[2] < 6.6 and 9.8 < f[4] < 10.5
-    assert f[6] == pytest.approx(np.sqrt((vh.hertz_stiffness(car.static_wheel_load, car.veh[dyn.VEH_G_HERTZ])
-                                          + v.primary_stiffness_N_m) / car.veh[dyn.VEH_MW]) / (2 * np.pi), rel=1e-3)
+    assert f[6] == pytest.approx(np.sqrt((vh.hertz_stiffness(car.static_wheel_load, car.veh[VEH_G_HERTZ])
+                                          + v.primary_stiffness_N_m) / car.veh[VEH_MW]) / (2 * np.pi), rel=1e-3)
 
 
 MODES = ["car_bounce", "car_pitch", "bogie_bounce_in_phase", "bogie_bounce_anti_phase", "bogie_pitch_a",
@@ -90,16 +90,16 @@ def test_free_vibration_frequencies(engine_cfg, kernel_run, index):
     k, _, m = linearised(car)
     w2, vecs = sl.eigh(k, m)
     f_eig = np.sqrt(w2[index]) / (2 * np.pi)
-    mode = vecs[:, index] / np.max(np.abs(vecs[:dyn.Z_WHEEL, index])) * 1e-3  # 1 mm or 1 mrad on the bodies
-    state = dyn.State(*(np.zeros_like(a) for a in sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0,
-                                                                    track_mode=dyn.TRACK_RIGID_RAIL)))
+    mode = vecs[:, index] / np.max(np.abs(vecs[:Z_WHEEL, index])) * 1e-3  # 1 mm or 1 mrad on the bodies
+    state = State(*(np.zeros_like(a) for a in sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0,
+                                                                track_mode=TRACK_RIGID_RAIL)))
     z_static = vh.static_state(car, np.zeros(4), np.zeros(4))
     state.zv[:] = z_static + mode
     duration = 12.0 / f_eig
-    hist, _, _ = kernel_run(model, 1.0, duration, state, track_mode=dyn.TRACK_RIGID_RAIL)
+    hist, _, _ = kernel_run(model, 1.0, duration, state, track_mode=TRACK_RIGID_RAIL)
     t, p = hist[:, 0], hist[:, 2:6]
-    z_w = car.veh[dyn.VEH_G_HERTZ] * p ** (2.0 / 3.0)
-    pattern = mode[dyn.Z_WHEEL:] / np.linalg.norm(mode[dyn.Z_WHEEL:])
+    z_w = car.veh[VEH_G_HERTZ] * p ** (2.0 / 3.0)
+    pattern = mode[Z_WHEEL:] / np.linalg.norm(mode[Z_WHEEL:])
     signal = (z_w - z_w.mean(axis=0)) @ pattern
     f_meas, _, resid = fit_frequency(t, signal, f_eig)
     assert f_meas == pytest.approx(f_eig, rel=5e-3)
@@ -130,17 +130,17 @@ def test_body_bounce_damping(engine_cfg, kernel_run):
     zeta = sigma_eig / abs(body)
     assert 0.1 < zeta < 0.3  # a well-damped air-spring bounce
     _, vecs = sl.eigh(k, m)
-    state = dyn.State(*(np.zeros_like(x) for x in sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0,
-                                                                    track_mode=dyn.TRACK_RIGID_RAIL)))
+    state = State(*(np.zeros_like(x) for x in sim.initial_state(model, 0.0, 1.0, np.zeros(4), 1.0, 0.0,
+                                                                track_mode=TRACK_RIGID_RAIL)))
     z_static = vh.static_state(car, np.zeros(4), np.zeros(4))
-    state.zv[:] = z_static + vecs[:, 0] / np.abs(vecs[dyn.Z_CAR, 0]) * 1e-3
+    state.zv[:] = z_static + vecs[:, 0] / np.abs(vecs[Z_CAR, 0]) * 1e-3
     dt_sample = 0.02
     t, z = [], []
     x_c = model.x_centre0()
     for i in range(300):
-        kernel_run(model, 1.0, dt_sample, state, track_mode=dyn.TRACK_RIGID_RAIL, x_c0=x_c)
+        kernel_run(model, 1.0, dt_sample, state, track_mode=TRACK_RIGID_RAIL, x_c0=x_c)
         t.append((i + 1) * dt_sample)
-        z.append(state.zv[dyn.Z_CAR] - z_static[dyn.Z_CAR])
+        z.append(state.zv[Z_CAR] - z_static[Z_CAR])
     t, z = np.array(t), np.array(z)
     f_meas, s_meas, resid = fit_frequency(t, z, f_eig, damped=True)
     assert f_meas == pytest.approx(f_eig, rel=0.02)

@@ -94,10 +94,27 @@ def test_no_two_modules_import_each_other():
 
 
 def test_matplotlib_lives_in_figures_and_numba_in_the_kernels():
+    """numba is imported by one module, the kernels' cache (vtdaf.model.kernels.cache: ``cached_njit``), and
+    ``cached_njit`` is used inside the kernels package alone."""
     mpl = sorted(_module_name(p) for p in SOURCES if "matplotlib" in _third_party(p))
     jit = sorted(_module_name(p) for p in SOURCES if "numba" in _third_party(p))
     assert mpl and all(m == "vtdaf.figures" or m.startswith("vtdaf.figures.") for m in mpl)
-    assert jit == ["vtdaf.model.kernels"]
+    assert jit == ["vtdaf.model.kernels.cache"]
+    users = sorted(m for m, deps in GRAPH.items() if "vtdaf.model.kernels.cache" in deps)
+    assert users and all(m.startswith("vtdaf.model.kernels.") for m in users), users
+
+
+def test_the_kernels_read_nothing_from_outside_their_package():
+    """The kernels' cache is keyed on the files of their package (vtdaf.model.kernels.cache), so a value the
+    compiled code read from another vtdaf module would be frozen into it unseen; and their layout, which every
+    caller of a kernel reads, is pure Python."""
+    kernels = {m: deps for m, deps in GRAPH.items() if m.startswith("vtdaf.model.kernels.")}
+    assert {"vtdaf.model.kernels.layout", "vtdaf.model.kernels.explicit",
+            "vtdaf.model.kernels.quasi_static_track"} <= set(kernels)
+    outside = sorted((m, d) for m, deps in kernels.items() for d in deps if not d.startswith("vtdaf.model.kernels."))
+    assert outside == []
+    assert GRAPH["vtdaf.model.kernels.layout"] == set()
+    assert _third_party(PKG / "model" / "kernels" / "layout.py") <= {"__future__", "typing", "numpy"}
 
 
 def test_paper_imports_nothing_but_the_standard_library():

@@ -7,8 +7,8 @@ Short track: 9 slabs (51.03 m, 81 fasteners), leading wheelset from 20.5 m, 30 m
 import numpy as np
 import pytest
 
-from vtdaf.model import kernels as dyn
 from vtdaf.model import low_speed as ls
+from vtdaf.model.kernels.layout import RD_SUBGRADE, TRACK_RIGID_RAIL
 from vtdaf.model.params import ConfigError, from_dict
 from vtdaf.model.scenario import history_table, irregularity, peaks_table
 from vtdaf.model.simulate import (SimulationError, build_model, quasi_static_reference, run_dynamic,
@@ -66,7 +66,7 @@ def test_tables_equal_static_solves(model):
     i = 40
     x = track.fastener_x[i] + rng.uniform(-25.0, 25.0, 40)
     exact = stress_influence_lines(track, system, track.rail_shape(x), np.array([i]))[:, 0]
-    line = tab.lines[i, :, dyn.RD_SUBGRADE]
+    line = tab.lines[i, :, RD_SUBGRADE]
     got = np.array([cubic(line, tab.line_start[i] * tab.line_dx, tab.line_dx, xx) for xx in x])
     assert np.max(np.abs(got - exact)) < 1e-7 * np.max(np.abs(exact))
 
@@ -139,7 +139,7 @@ def test_routing_and_outputs(model):
     cfg = from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_method": "quasi_static_track"}})
     qs_model = build_model(cfg)
     assert qs_model.run_method(5.0) == "quasi_static_track" and qs_model.run_method(5.1) == "explicit"
-    assert qs_model.run_method(5.0, track_mode=dyn.TRACK_RIGID_RAIL) == "explicit"
+    assert qs_model.run_method(5.0, track_mode=TRACK_RIGID_RAIL) == "explicit"
     assert model.run_method(5.0) == "explicit"
     _, eta = irregularity(cfg, qs_model.track.length_m, 0.5, 1)
     run = run_dynamic(qs_model, 5.0, eta, 0.025, run_length_m=10.0)
@@ -176,7 +176,7 @@ def test_unstable_or_unsupported_runs_are_refused(model):
                                               r"quasi-static track; the limit is 0.00"):
         run_quasi_static_track(model, 5.0, eta, 0.025, dt_s=0.01, run_length_m=1.0)
     with pytest.raises(SimulationError, match="whole track"):
-        run_dynamic(model, 5.0, eta, 0.025, method="quasi_static_track", track_mode=dyn.TRACK_RIGID_RAIL)
+        run_dynamic(model, 5.0, eta, 0.025, method="quasi_static_track", track_mode=TRACK_RIGID_RAIL)
     with pytest.raises(SimulationError, match="method must be one of explicit, quasi_static_track"):
         run_dynamic(model, 5.0, eta, 0.025, method="implicit")
     fast = build_model(from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_explicit_dt_s": 5e-4}}))

@@ -292,7 +292,8 @@ def test_package_sources_are_inputs_of_the_rules_that_import_them(small_runs):
     lines = (r.stdout + r.stderr).splitlines()
     start = next(k for k, ln in enumerate(lines) if ln.startswith("rule dynamics:"))
     inputs = next(ln for ln in lines[start:] if ln.strip().startswith("input:"))
-    assert "src/vtdaf/model/simulate.py" in inputs and "src/vtdaf/model/kernels.py" in inputs
+    assert "src/vtdaf/model/simulate.py" in inputs
+    assert all(f"src/vtdaf/model/kernels/{m}.py" in inputs for m in ("layout", "explicit", "quasi_static_track"))
     assert "figures.py" not in inputs and "study.py" not in inputs and "management.py" not in inputs
     assert "fidelity.py" not in inputs and "diagnosis.py" not in inputs
 

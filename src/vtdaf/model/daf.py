@@ -43,7 +43,7 @@ TRAIN_DAF_UNITS = {**DAF_UNITS, "car": "-"}
 def train_daf_frame(fasteners, fastener_x, sd_bogies, s0_bogies, v_kmh: float, lam: float, seed: int,
                     sigma0: str = "per_fastener") -> pd.DataFrame:
     """Eq. 11 under every bogie of a train: sigma_d / sigma_0 with both from the same bogie's time window
-    (the rows of :attr:`vtdaf.model.kernels.Outputs.peaks`: 2 c front, 2 c + 1 rear of car c).
+    (the rows of :attr:`vtdaf.model.kernels.layout.Outputs.peaks`: 2 c front, 2 c + 1 rear of car c).
 
     ``sd_bogies`` and ``s0_bogies`` (2 n_cars, n_f) [Pa] are the run's and the quasi-static passage's
     peaks; ``sigma0 = line`` takes the mean of ``s0_bogies`` over the fasteners and every bogie.  Rows

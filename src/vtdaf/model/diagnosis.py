@@ -1,6 +1,6 @@
 """Which frequencies make the foundation stress: the model's own frequency response and the run spectra.
 
-The time model (:mod:`vtdaf.model.kernels`) is linearised about the static state of a car standing on the track
+The time model (:mod:`vtdaf.model.kernels.explicit`) is linearised about the static state of a car standing on the track
 with the irregularity moving under it ("moving roughness"): the contact of paper Eqs. 2-3 becomes the
 spring ``k_H = 1.5 P_0^(1/3) / G`` and, for an irregularity ``eta_j e^(i w t)`` under wheel j,
 
@@ -9,7 +9,7 @@ spring ``k_H = 1.5 P_0^(1/3) / G`` and, for an irregularity ``eta_j e^(i w t)`` 
     p = k_H (B z - Phi q - eta)                                   linearised Eq. 2, signs of Eq. 3  (D3)
 
 with ``Phi`` the rail modes at the wheels and ``B`` picking the wheel DOFs (displacements positive
-downward, forces positive in compression, as in :mod:`vtdaf.model.kernels`).  Eliminating z and q,
+downward, forces positive in compression, as in :mod:`vtdaf.model.kernels.layout`).  Eliminating z and q,
 
     p = -(I / k_H + R_v + R_t)^(-1) eta = G_P eta                                                  (D4)
 
@@ -53,8 +53,8 @@ from scipy.linalg import lu_factor, lu_solve, solve
 from scipy.sparse.csgraph import connected_components
 
 from vtdaf.model.irregularity import spectrum_options
+from vtdaf.model.kernels.layout import N_VEH_DOF, N_WHEELS, VEH_G_HERTZ, Z_WHEEL
 from vtdaf.model.naming import DIAGNOSIS_LAM, DIAGNOSIS_SEED, DIAGNOSIS_SPEEDS_KMH, diagnosis_speeds  # noqa: F401
-from vtdaf.model.kernels import N_VEH_DOF, N_WHEELS, VEH_G_HERTZ, Z_WHEEL
 from vtdaf.model.params import ModelConfig
 from vtdaf.model.simulate import KMH, SimulationError, history_columns, run_dynamic
 from vtdaf.model.vehicle import HalfCar, hertz_stiffness, suspension_matrices, uncoupled_frequencies_hz

@@ -2,8 +2,9 @@
 
 Why.  At 5 km/h the explicit kernel needs 1.58 million steps of 1e-4 s for the paper's 220 m, although a
 fastener's load pulse lasts seconds and the track's lowest resonance is ~43 Hz.  So the car is integrated in
-time as in :func:`vtdaf.model.kernels.run_kernel` (Zhai's method, the same equations) while the track
-answers the wheel loads at once.
+time as in :func:`vtdaf.model.kernels.explicit.run_kernel` (Zhai's method, the same equations) while the track
+answers the wheel loads at once.  This module builds the track's answer (the tables below, with scipy); the
+kernel that steps the car on them is :func:`vtdaf.model.kernels.quasi_static_track.run_low_speed_kernel`.
 
 The track's answer.  For the modal track q'' + C q' + K q = f(t) (unit modal masses, :mod:`vtdaf.model.system`)
 under loads P_k moving at speed v, f = sum_k phi(x_k) P_k with phi the rail mode values, the response to
@@ -51,7 +52,8 @@ import scipy.fft
 import scipy.sparse as sp
 from scipy.linalg import cho_solve
 
-from vtdaf.model.kernels import N_READ, N_VEH_DOF, N_WHEELS, RD_BASE, RD_FASTENER, RD_SCC, RD_SUBGRADE, LowSpeedTables
+from vtdaf.model.kernels.layout import (N_READ, N_VEH_DOF, N_WHEELS, RD_BASE, RD_FASTENER, RD_SCC, RD_SUBGRADE,
+                                        LowSpeedTables)
 from vtdaf.model.system import StabilityLimit, TrackSystem, critical_omega_dt
 from vtdaf.model.track import TrackModel
 from vtdaf.model.vehicle import HalfCar, hertz_stiffness, suspension_matrices
@@ -80,7 +82,7 @@ class SlowExpansion:
 
 def _readout_vectors(track: TrackModel, system: TrackSystem) -> tuple[sp.csc_matrix, sp.csc_matrix]:
     """Displacement and velocity readout vectors (n_dof, n_f * N_READ), column i * N_READ + r the readout r
-    (RD_*) under fastener i, as :func:`vtdaf.model.kernels.run_kernel` forms them (per-rail values)."""
+    (RD_*) under fastener i, as :func:`vtdaf.model.kernels.explicit.run_kernel` forms them (per-rail values)."""
     n_f, nr, ns = track.n_dst, system.n_rail, system.n_slab_dof
     rail = sp.csr_matrix(system.rail_at_fasteners)
     slab = sp.csr_matrix(system.slab_at_fasteners)
@@ -221,7 +223,7 @@ def _flex_series(track: TrackModel, flex: np.ndarray, speed: float, order: int, 
 def tables(track: TrackModel, expansion: SlowExpansion, wheel_offsets: np.ndarray, speed: float,
            x_c_range: tuple[float, float], fasteners: np.ndarray, reach_m: float, order: int = DEFAULT_ORDER,
            flex_step_m: float = FLEX_STEP_M, line_step_m: float = LINE_STEP_M) -> LowSpeedTables:
-    """The kernel's tables (:class:`vtdaf.model.kernels.LowSpeedTables`) for one speed [m/s].
+    """The kernel's tables (:class:`vtdaf.model.kernels.layout.LowSpeedTables`) for one speed [m/s].
 
     ``flex`` covers car-centre positions ``x_c_range`` [m]; ``lines`` the fasteners ``fasteners`` (the others
     stay zero) for loads within ``reach_m`` of them (the stress window plus the car's half length).
@@ -271,7 +273,7 @@ def car_stability(car: HalfCar, flex: np.ndarray, load_factor: float = 2.0, safe
     (:func:`vtdaf.model.system.critical_omega_dt`), times ``safety``.  ``flex`` (n, 4, 4) gives the limit at
     the stiffest of those car positions (over a fastener, and near the track's ends).
     """
-    from vtdaf.model.kernels import VEH_G_HERTZ, Z_WHEEL
+    from vtdaf.model.kernels.layout import VEH_G_HERTZ, Z_WHEEL
 
     flex = np.asarray(flex, dtype=float).reshape(-1, N_WHEELS, N_WHEELS)
     k_s, c = suspension_matrices(car)

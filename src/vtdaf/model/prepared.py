@@ -1,7 +1,7 @@
 """A model prepared once per config for its explicit runs, and one run on it.
 
 Everything an explicit run of the car over the whole track needs that depends neither on the speed nor on
-the profile: the kernel's :class:`vtdaf.model.kernels.Track` arrays, the car, the stretch of fasteners that
+the profile: the kernel's :class:`vtdaf.model.kernels.layout.Track` arrays, the car, the stretch of fasteners that
 gives DAF samples, the stable time step of the coupled system and the track's static states with the car at
 its start.  :meth:`vtdaf.model.simulate.Model.prepared` builds it (the eigen-solution of the stable step and
 three static solves need scipy); :func:`save` writes it as one ``.npz`` file and :func:`load` reads it back
@@ -26,7 +26,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vtdaf.model import kernels as dyn
+from vtdaf.model.kernels.explicit import run_kernel
+from vtdaf.model.kernels.layout import (LOAD_VEHICLE, N_VEH_DOF, STATUS_NONFINITE, STATUS_OK, TRACK_FULL, Outputs, Run,
+                                        State, Track, output_arrays)
 from vtdaf.model.params import ModelConfig, from_dict, lead_run_m
 from vtdaf.model.vehicle import HalfCar, Train, train_of
 
@@ -60,7 +62,7 @@ class DynamicRun:
     n_steps: int
     wall_s: float
     fastener_x_m: np.ndarray
-    #: (2 n_cars, n_f) peak stress per bogie [Pa] (kernels.Outputs.peaks: 2 c front, 2 c + 1 rear of car c)
+    #: (2 n_cars, n_f) peak stress per bogie [Pa] (kernels.layout.Outputs.peaks: 2 c front, 2 c + 1 rear of car c)
     bogie_peaks_Pa: np.ndarray
     base_disp_max_m: np.ndarray
     base_vel_max_m_s: np.ndarray
@@ -72,7 +74,7 @@ class DynamicRun:
     scc_stress_max_Pa: float
     subgrade_stress_max_Pa: float
     monitored: np.ndarray
-    history: np.ndarray  # see kernels.HIST_*; rows = samples
+    history: np.ndarray  # see kernels.layout.HIST_*; rows = samples
     stability: object = None
 
     @property
@@ -132,7 +134,7 @@ class Prepared:
     cfg: ModelConfig
     car: HalfCar
     train: Train
-    track_args: dyn.Track
+    track_args: Track
     sizes: Sizes
     fastener_x: np.ndarray
     daf_fasteners: np.ndarray
@@ -145,13 +147,13 @@ class Prepared:
 
 # --- one run ------------------------------------------------------------------------------------------
 
-def run_method(cfg: ModelConfig, v_kmh: float, track_mode: int = dyn.TRACK_FULL,
-               load_mode: int = dyn.LOAD_VEHICLE) -> str:
+def run_method(cfg: ModelConfig, v_kmh: float, track_mode: int = TRACK_FULL,
+               load_mode: int = LOAD_VEHICLE) -> str:
     """The method a run at ``v_kmh`` [km/h] uses by the config: ``solver.low_speed_method`` at or below
     ``solver.low_speed_max_kmh`` for the whole track under the car (the only case the quasi-static track is
     made for), ``explicit`` otherwise (the only method :func:`run` makes)."""
     s = cfg.solver
-    if v_kmh <= s.low_speed_max_kmh and track_mode == dyn.TRACK_FULL and load_mode == dyn.LOAD_VEHICLE:
+    if v_kmh <= s.low_speed_max_kmh and track_mode == TRACK_FULL and load_mode == LOAD_VEHICLE:
         return s.low_speed_method
     return "explicit"
 
@@ -189,7 +191,7 @@ def check_inputs(v_kmh: float, profile: np.ndarray, profile_x0: float, profile_d
 
 
 def convected_start(train: Train, q3: np.ndarray, wr3: np.ndarray, x_c: float, profile_x: np.ndarray,
-                    profile: np.ndarray, ramp_m: float, speed: float, with_car: bool, sizes: Sizes) -> dyn.State:
+                    profile: np.ndarray, ramp_m: float, speed: float, with_car: bool, sizes: Sizes) -> State:
     """The state at t = 0 from the static states with the lead car's centre at x_c, x_c + h and x_c - h
     (rows of ``q3``, ``wr3``; h = START_HALF_STEP_M): displacements of the first, velocities those of the
     static solution convected at the train speed ``speed`` [m/s], v d(state)/dx by the central difference,
@@ -200,23 +202,23 @@ def convected_start(train: Train, q3: np.ndarray, wr3: np.ndarray, x_c: float, p
     for x, wr in zip((x_c, x_c + h, x_c - h), wr3, strict=True):
         x_w = x + offsets
         eta = np.zeros(offsets.size) if ramp_m > 0 else np.interp(x_w, profile_x, profile)
-        zv3.append(train.static_state(wr, eta) if with_car else np.zeros(dyn.N_VEH_DOF * train.n_cars))
+        zv3.append(train.static_state(wr, eta) if with_car else np.zeros(N_VEH_DOF * train.n_cars))
     q, q_a, q_b = q3
     dq = speed * (q_a - q_b) / (2 * h)
     vv = speed * (zv3[1] - zv3[2]) / (2 * h)
     qr, qs, qb = split_dofs(q, sizes)
     vr, vs, vb = split_dofs(dq, sizes)
-    return dyn.State(qr, vr, qs, vs, qb, vb, zv3[0], vv)
+    return State(qr, vr, qs, vs, qb, vb, zv3[0], vv)
 
 
 def run_args(prep: Prepared, speed_m_s: float, profile: np.ndarray, profile_dx: float, *, profile_x0: float = 0.0,
-             ramp_m: float | None = None, track_mode: int = dyn.TRACK_FULL, load_mode: int = dyn.LOAD_VEHICLE,
+             ramp_m: float | None = None, track_mode: int = TRACK_FULL, load_mode: int = LOAD_VEHICLE,
              p_const: np.ndarray | None = None, x_c0: float | None = None, monitored=(),
-             hist_stride: int = 1) -> dyn.Run:
-    """The kernels' :class:`vtdaf.model.kernels.Run` group (see :func:`vtdaf.model.simulate.kernel_args`).
+             hist_stride: int = 1) -> Run:
+    """The kernels' :class:`vtdaf.model.kernels.layout.Run` group (see :func:`vtdaf.model.simulate.kernel_args`).
     Scalars are cast to float and int here so that every caller hits the same compiled kernel."""
     train, cfg = prep.train, prep.cfg
-    return dyn.Run(
+    return Run(
         load_mode=int(load_mode), track_mode=int(track_mode),
         x_c0=float(prep.x_c0 if x_c0 is None else x_c0), speed=float(speed_m_s),
         wheel_off=train.wheel_offsets, car_off=train.car_offsets, veh=train.car.veh,
@@ -245,7 +247,7 @@ def history_stride(cfg: ModelConfig, n_steps: int) -> int:
     return max(1, -(-n_steps // cfg.solver.max_history_samples))
 
 
-def dynamic_run(prep: Prepared, v_kmh: float, dt: float, n_steps: int, wall: float, out: dyn.Outputs,
+def dynamic_run(prep: Prepared, v_kmh: float, dt: float, n_steps: int, wall: float, out: Outputs,
                 mon: np.ndarray, lim) -> DynamicRun:
     """The :class:`DynamicRun` of a kernel's outputs; ``out.extremes`` holds the wheel force maximum and minimum,
     the rail displacement, fastener force, SCC and subgrade stress maxima, in that order."""
@@ -258,22 +260,22 @@ def dynamic_run(prep: Prepared, v_kmh: float, dt: float, n_steps: int, wall: flo
         subgrade_stress_max_Pa=ext[5], monitored=mon, history=out.hist, stability=lim)
 
 
-def integrate(prep: Prepared, v_kmh: float, dt: float, n_steps: int, state: dyn.State, profile: np.ndarray,
+def integrate(prep: Prepared, v_kmh: float, dt: float, n_steps: int, state: State, profile: np.ndarray,
               profile_dx: float, *, profile_x0: float, ramp_m: float, track_mode: int, load_mode: int,
               p_const: np.ndarray, monitored: list[int] | None, lim, label: str) -> DynamicRun:
     """Call the explicit kernel for ``n_steps`` steps of ``dt`` [s] from ``state`` (copied) and shape its
     outputs; a non-finite value or a runaway is raised as :class:`SimulationError` with the time it happened."""
-    state = dyn.State(*(np.array(a, dtype=float, copy=True) for a in state))
+    state = State(*(np.array(a, dtype=float, copy=True) for a in state))
     mon = monitored_fasteners(prep, monitored, label)
     stride = history_stride(prep.cfg, n_steps)
-    out = dyn.output_arrays(prep.sizes.n_dst, n_steps // stride, mon.size, prep.train.n_cars)
+    out = output_arrays(prep.sizes.n_dst, n_steps // stride, mon.size, prep.train.n_cars)
     run = run_args(prep, v_kmh * KMH, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp_m,
                    track_mode=track_mode, load_mode=load_mode, p_const=p_const, monitored=mon, hist_stride=stride)
     t0 = time.perf_counter()
-    status, step = dyn.run_kernel(n_steps, dt, run, prep.track_args, state, out)
+    status, step = run_kernel(n_steps, dt, run, prep.track_args, state, out)
     wall = time.perf_counter() - t0
-    if status != dyn.STATUS_OK:
-        what = "a non-finite value (NaN or infinity)" if status == dyn.STATUS_NONFINITE else \
+    if status != STATUS_OK:
+        what = "a non-finite value (NaN or infinity)" if status == STATUS_NONFINITE else \
             f"a wheel or rail displacement beyond {BLOWUP_M:g} m (the solution blew up)"
         raise SimulationError(f"{label}: {what} at t = {step * dt:.5f} s (step {step} of {n_steps}); "
                               f"try a smaller solver.dt_s or check the parameters")
@@ -305,7 +307,7 @@ def run(prep: Prepared, v_kmh: float, profile: np.ndarray, profile_dx: float, *,
     state = convected_start(prep.train, prep.start_q, prep.start_wr, prep.x_c0, px, profile, ramp, v_kmh * KMH,
                             True, prep.sizes)
     return integrate(prep, v_kmh, dt, n_steps, state, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp,
-                     track_mode=dyn.TRACK_FULL, load_mode=dyn.LOAD_VEHICLE,
+                     track_mode=TRACK_FULL, load_mode=LOAD_VEHICLE,
                      p_const=np.zeros(prep.train.wheel_offsets.size), monitored=monitored, lim=prep.stability,
                      label=label)
 
@@ -320,7 +322,7 @@ def warm_up(prep: Prepared) -> float:
     state = convected_start(prep.train, prep.start_q, prep.start_wr, prep.x_c0, px, flat, 0.0, 1.0, True,
                             prep.sizes)
     integrate(prep, 3.6, prep.cfg.solver.dt_s, 1, state, flat, 1e3, profile_x0=0.0, ramp_m=0.0,
-              track_mode=dyn.TRACK_FULL, load_mode=dyn.LOAD_VEHICLE,
+              track_mode=TRACK_FULL, load_mode=LOAD_VEHICLE,
               p_const=np.zeros(prep.train.wheel_offsets.size), monitored=None,
               lim=prep.stability, label="warm-up")
     return time.perf_counter() - t0
@@ -442,7 +444,7 @@ def load(path, cfg: ModelConfig | None = None) -> Prepared:
         def arr(key):
             return np.array(z[key])
 
-        for name in dyn.Track._fields:
+        for name in Track._fields:
             a = arr(f"track_{name}")
             if a.ndim == 0:  # the scalars, saved as 0-d arrays: back to the Python int or float the kernel is compiled for
                 a = int(a) if np.issubdtype(a.dtype, np.integer) else float(a)
@@ -452,7 +454,7 @@ def load(path, cfg: ModelConfig | None = None) -> Prepared:
         st = meta["stability"]
         cfg = cfg if cfg is not None else from_dict(meta["config"])
         return Prepared(cfg=cfg, car=car, train=train_of(cfg, car),
-                        track_args=dyn.Track(**fields), sizes=Sizes(*meta["sizes"]), fastener_x=arr("fastener_x"),
+                        track_args=Track(**fields), sizes=Sizes(*meta["sizes"]), fastener_x=arr("fastener_x"),
                         daf_fasteners=arr("daf_fasteners"), x_c0=float(meta["x_c0"]), window_m=float(meta["window_m"]),
                         stability=StabilityLimit(float(st[0]), float(st[1]), float(st[2]), str(st[3])),
                         start_q=arr("start_q"), start_wr=arr("start_wr"))

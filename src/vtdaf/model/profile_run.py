@@ -39,9 +39,9 @@ def run_profile(cfg, v_kmh: float, eta_m, *, prepared=None, model=None, label: s
         raise prep_mod.SimulationError(f"{label or 'profile'}: the profile has {eta.size} samples; the model's "
                                        f"track needs {n} (every {dx:g} m over {cfg.track_length_m:g} m)")
     if prepared is not None:
-        from vtdaf.model import kernels as dyn
+        from vtdaf.model.kernels.layout import TP_LENGTH
 
-        length = float(prepared.track_args.tp[dyn.TP_LENGTH])
+        length = float(prepared.track_args.tp[TP_LENGTH])
         if not math.isclose(length, cfg.track_length_m, rel_tol=1e-12):
             raise prep_mod.SimulationError(f"{label}: the prepared model's track is {length:g} m, the config's "
                                            f"{cfg.track_length_m:g} m")

@@ -10,9 +10,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vtdaf.model import kernels as dyn
 from vtdaf.model import low_speed
 from vtdaf.model import prepared as prep_mod
+from vtdaf.model.kernels.layout import (LOAD_CONSTANT, LOAD_VEHICLE, N_TP, STATUS_BLOWUP, STATUS_NONFINITE,
+                                        STATUS_NO_CONVERGENCE, STATUS_OK, TP_BASE_W, TP_CF, TP_CP, TP_CS, TP_KF, TP_KP,
+                                        TP_KS, TP_LENGTH, TP_RAIL_SCALE, TP_SLAB_W, TP_SPACING, TRACK_FULL,
+                                        TRACK_RIGID_RAIL, TRACK_RIGID_SUBSTRUCTURE, LowSpeedRun, Run, Track,
+                                        output_arrays)
+from vtdaf.model.kernels.quasi_static_track import run_low_speed_kernel
 from vtdaf.model.params import ModelConfig, lead_run_m
 # The run's outputs and errors live with the prepared model's run (light: no scipy); re-exported here.
 from vtdaf.model.prepared import (BLOWUP_M, KMH, START_HALF_STEP_M, DynamicRun, Prepared, SimulationError,  # noqa: F401
@@ -51,7 +56,7 @@ class Model:
         """Car-centre position at t = 0 [m] (the leading wheelset stands at solver.start_offset_m)."""
         return self.cfg.solver.start_offset_m - self.car.wheel_offsets[0]
 
-    def stability(self, track_mode: int = dyn.TRACK_FULL, with_car: bool = True):
+    def stability(self, track_mode: int = TRACK_FULL, with_car: bool = True):
         """Stable time step of the system the kernel integrates in this track and load mode.
 
         With the lead car alone for a train: the cars are not coupled, and the highest modes (a wheelset on
@@ -75,17 +80,17 @@ class Model:
         if s.low_speed_method == "explicit" and s.low_speed_explicit_dt_s > 0:
             steps.append(("solver.low_speed_explicit_dt_s", s.low_speed_explicit_dt_s))
         key, dt = max(steps, key=lambda kv: kv[1])
-        key_stab = (dyn.TRACK_FULL, True)
+        key_stab = (TRACK_FULL, True)
         if key_stab not in self._stability:
             x_w = self.x_centre0() + self.car.wheel_offsets
-            lim = verified_time_step(self.track, self.system, self.car, x_w, dt, track_mode=dyn.TRACK_FULL)
+            lim = verified_time_step(self.track, self.system, self.car, x_w, dt, track_mode=TRACK_FULL)
             if lim is None:
                 raise SimulationError(f"{key} = {dt:g} s is unstable for this model (Zhai's method psi = phi = "
                                       f"0.5, the criterion of Model.stability)")
             self._stability[key_stab] = lim
         return self._stability[key_stab]
 
-    def run_method(self, v_kmh: float, track_mode: int = dyn.TRACK_FULL, load_mode: int = dyn.LOAD_VEHICLE) -> str:
+    def run_method(self, v_kmh: float, track_mode: int = TRACK_FULL, load_mode: int = LOAD_VEHICLE) -> str:
         """The method :func:`run_dynamic` uses at ``v_kmh`` [km/h] by the config
         (:func:`vtdaf.model.prepared.run_method`)."""
         return prep_mod.run_method(self.cfg, v_kmh, track_mode, load_mode)
@@ -124,7 +129,7 @@ class Model:
                 base = self.prepared(False)
                 xc, h = self.x_centre0(), START_HALF_STEP_M
                 loads = np.full(self.train.wheel_offsets.size, self.car.static_wheel_load)
-                q3, wr3 = zip(*(_static_track(self, x, dyn.TRACK_FULL, loads) for x in (xc, xc + h, xc - h)))
+                q3, wr3 = zip(*(_static_track(self, x, TRACK_FULL, loads) for x in (xc, xc + h, xc - h)))
                 prep_mod.check_time_steps(self.cfg, self.stability())
                 self._prepared[key] = Prepared(**{**base.__dict__, "stability": self.stability(),
                                                    "start_q": np.array(q3), "start_wr": np.array(wr3)})
@@ -132,7 +137,7 @@ class Model:
                 t, system = self.track, self.system
                 # Fasteners are numbered along the track, so each slab's are a contiguous range starting here.
                 slab_f_start = np.searchsorted(t.fastener_slab, np.arange(t.n_slabs + 1)).astype(np.int64)
-                track = dyn.Track(
+                track = Track(
                     tp=self.tp, rail_w2=t.rail_omega2, n_rm=int(t.n_rail_modes), psi_f=t.psi_f, chi_f=t.chi_f,
                     f_slab=t.fastener_slab, f_base=t.fastener_base, slab_w2=t.slab_omega2, base_w2=t.base_omega2,
                     slab_diag=t.slab_scc_diag, c_slab=t.couple_slab, c_base=t.couple_base, c_mat=t.couple_matrix,
@@ -150,26 +155,26 @@ def build_model(cfg: ModelConfig) -> Model:
     track = build_track(cfg)
     system = assemble(track)
     car = half_car(cfg)
-    tp = np.zeros(dyn.N_TP)
-    tp[dyn.TP_LENGTH] = track.length_m
-    tp[dyn.TP_RAIL_SCALE] = track.rail_scale
-    tp[dyn.TP_KP] = track.k_fastener
-    tp[dyn.TP_CP] = track.c_fastener
-    tp[dyn.TP_KF] = track.k_scc
-    tp[dyn.TP_CF] = track.c_scc
-    tp[dyn.TP_KS] = track.k_sub
-    tp[dyn.TP_CS] = track.c_sub
-    tp[dyn.TP_SPACING] = cfg.fastener.spacing_m
-    tp[dyn.TP_SLAB_W] = track.slab_width_m
-    tp[dyn.TP_BASE_W] = track.base_width_m
+    tp = np.zeros(N_TP)
+    tp[TP_LENGTH] = track.length_m
+    tp[TP_RAIL_SCALE] = track.rail_scale
+    tp[TP_KP] = track.k_fastener
+    tp[TP_CP] = track.c_fastener
+    tp[TP_KF] = track.k_scc
+    tp[TP_CF] = track.c_scc
+    tp[TP_KS] = track.k_sub
+    tp[TP_CS] = track.c_sub
+    tp[TP_SPACING] = cfg.fastener.spacing_m
+    tp[TP_SLAB_W] = track.slab_width_m
+    tp[TP_BASE_W] = track.base_width_m
     return Model(cfg, track, system, car, tp)
 
 
 def kernel_args(model: Model, speed_m_s: float, profile: np.ndarray, profile_dx: float, *,
-                profile_x0: float = 0.0, ramp_m: float | None = None, track_mode: int = dyn.TRACK_FULL,
-                load_mode: int = dyn.LOAD_VEHICLE, p_const: np.ndarray | None = None, x_c0: float | None = None,
-                monitored=(), hist_stride: int = 1) -> tuple[dyn.Run, dyn.Track]:
-    """The kernels' input groups ``(run, track)`` (:class:`vtdaf.model.kernels.Run`, ``Track``): the one
+                profile_x0: float = 0.0, ramp_m: float | None = None, track_mode: int = TRACK_FULL,
+                load_mode: int = LOAD_VEHICLE, p_const: np.ndarray | None = None, x_c0: float | None = None,
+                monitored=(), hist_stride: int = 1) -> tuple[Run, Track]:
+    """The kernels' input groups ``(run, track)`` (:class:`vtdaf.model.kernels.layout.Run`, ``Track``): the one
     place that fills them, for ``run_kernel(n_steps, dt, *kernel_args(...), state, outputs)`` and
     ``accelerations_once(t, state, *kernel_args(...))``.
 
@@ -192,11 +197,11 @@ def _static_track(model: Model, x_c: float, track_mode: int, loads: np.ndarray):
     train) with the lead car's centre at ``x_c`` [m], and the rail displacement under each wheel [m]."""
     track, system = model.track, model.system
     x_w = x_c + model.train.wheel_offsets
-    if track_mode == dyn.TRACK_RIGID_RAIL:
+    if track_mode == TRACK_RIGID_RAIL:
         q = np.zeros(system.n_dof)
     else:
         f = rail_load_vector(track, system, x_w, loads)
-        if track_mode == dyn.TRACK_RIGID_SUBSTRUCTURE:
+        if track_mode == TRACK_RIGID_SUBSTRUCTURE:
             nr = system.n_rail
             q = np.zeros(system.n_dof)
             q[:nr] = np.linalg.solve(system.k[:nr, :nr], f[:nr])
@@ -207,7 +212,7 @@ def _static_track(model: Model, x_c: float, track_mode: int, loads: np.ndarray):
 
 
 def initial_state(model: Model, profile_x0: float, profile_dx: float, profile: np.ndarray, speed: float,
-                  ramp_m: float, track_mode: int = dyn.TRACK_FULL, load_mode: int = dyn.LOAD_VEHICLE,
+                  ramp_m: float, track_mode: int = TRACK_FULL, load_mode: int = LOAD_VEHICLE,
                   p_const: np.ndarray | None = None):
     """Static equilibrium of car and track at t = 0, moving with the car.
 
@@ -217,8 +222,8 @@ def initial_state(model: Model, profile_x0: float, profile_dx: float, profile: n
     profile start without a jolt.
     """
     train = model.train
-    loads = p_const if load_mode == dyn.LOAD_CONSTANT else np.full(train.wheel_offsets.size, model.car.static_wheel_load)
-    with_car = load_mode == dyn.LOAD_VEHICLE
+    loads = p_const if load_mode == LOAD_CONSTANT else np.full(train.wheel_offsets.size, model.car.static_wheel_load)
+    with_car = load_mode == LOAD_VEHICLE
     px = profile_x0 + profile_dx * np.arange(profile.size)
     xc, h = model.x_centre0(), START_HALF_STEP_M
     q3, wr3 = zip(*(_static_track(model, x, track_mode, loads) for x in (xc, xc + h, xc - h)))
@@ -231,7 +236,7 @@ METHODS = ("explicit", "quasi_static_track")
 
 def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: float, *,
                 profile_x0: float = 0.0, dt_s: float | None = None, run_length_m: float | None = None,
-                track_mode: int = dyn.TRACK_FULL, load_mode: int = dyn.LOAD_VEHICLE,
+                track_mode: int = TRACK_FULL, load_mode: int = LOAD_VEHICLE,
                 p_const: np.ndarray | None = None, monitored: list[int] | None = None,
                 initial=None, label: str = "", method: str | None = None) -> DynamicRun:
     """Run the car over the track at ``v_kmh`` [km/h] with vertical irregularity ``profile`` [m].
@@ -239,7 +244,7 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
     ``profile`` is sampled every ``profile_dx`` [m] from ``profile_x0`` along the track.  The time step is
     checked against the model's stability limit before any step is taken.
 
-    ``method`` is ``explicit`` (the coupled kernel, :func:`vtdaf.model.kernels.run_kernel`, the reference) or
+    ``method`` is ``explicit`` (the coupled kernel, :func:`vtdaf.model.kernels.explicit.run_kernel`, the reference) or
     ``quasi_static_track`` (the car dynamic on a quasi-static track, :mod:`vtdaf.model.low_speed`; the whole
     track under the car only, from its static state); None takes it from the config
     (:meth:`Model.run_method`: ``solver.low_speed_method`` at or below ``solver.low_speed_max_kmh``).
@@ -256,13 +261,13 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
         if model.train.n_cars > 1:
             raise SimulationError(f"{label}: the quasi-static track carries one car; set solver.low_speed_method "
                                   f"= explicit for a train of {model.train.n_cars} cars (train.cars)")
-        if track_mode != dyn.TRACK_FULL or load_mode != dyn.LOAD_VEHICLE or initial is not None:
+        if track_mode != TRACK_FULL or load_mode != LOAD_VEHICLE or initial is not None:
             raise SimulationError(f"{label}: the quasi-static track carries the car on the whole track from its "
                                   f"static state only (track_mode TRACK_FULL, load_mode LOAD_VEHICLE, no initial)")
         return run_quasi_static_track(model, v_kmh, profile, profile_dx, profile_x0=profile_x0, dt_s=dt_s,
                                       run_length_m=run_length_m, monitored=monitored, label=label)
     cfg = model.cfg
-    lim = model.stability(track_mode, load_mode == dyn.LOAD_VEHICLE)
+    lim = model.stability(track_mode, load_mode == LOAD_VEHICLE)
     dt = prep_mod.time_step(cfg, v_kmh, dt_s, lim, label)
     n_steps = prep_mod.n_steps_of(cfg, v_kmh, dt, run_length_m)
     ramp = cfg.solver.ramp_length_m
@@ -320,18 +325,18 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
             f"limit is {lim.dt_max_s:.4g} s (highest natural frequency {lim.omega_max_rad_s / 2 / np.pi:.0f} Hz, "
             f"{lim.governing}, damping ratio {lim.xi_at_max:.3f}, Zhai's method psi = phi = 0.5)")
     stride = prep_mod.history_stride(cfg, n_steps)
-    out = dyn.output_arrays(track.n_dst, n_steps // stride, mon.size)
-    args = dyn.LowSpeedRun(
+    out = output_arrays(track.n_dst, n_steps // stride, mon.size)
+    args = LowSpeedRun(
         x_c0=float(x_c0), speed=float(speed), wheel_off=car.wheel_offsets, veh=car.veh,
         profile=np.ascontiguousarray(profile, dtype=float), prof_x0=float(profile_x0), prof_dx=float(profile_dx),
         ramp=float(ramp), window_m=float(window), spacing=float(cfg.fastener.spacing_m), blowup_m=BLOWUP_M,
         p_tol=CONTACT_TOL_N, max_iter=CONTACT_MAX_ITER, monitored=mon, hist_stride=int(stride))
-    status, step = dyn.run_low_speed_kernel(n_steps, float(dt_s), args, tab, zv, vv, out)
+    status, step = run_low_speed_kernel(n_steps, float(dt_s), args, tab, zv, vv, out)
     wall = time.perf_counter() - t0
-    if status != dyn.STATUS_OK:
-        what = {dyn.STATUS_NONFINITE: "a non-finite value (NaN or infinity)",
-                dyn.STATUS_BLOWUP: f"a wheel or rail displacement beyond {BLOWUP_M:g} m (the solution blew up)",
-                dyn.STATUS_NO_CONVERGENCE: "contact forces that do not converge"}[status]
+    if status != STATUS_OK:
+        what = {STATUS_NONFINITE: "a non-finite value (NaN or infinity)",
+                STATUS_BLOWUP: f"a wheel or rail displacement beyond {BLOWUP_M:g} m (the solution blew up)",
+                STATUS_NO_CONVERGENCE: "contact forces that do not converge"}[status]
         raise SimulationError(f"{label}: {what} at t = {step * dt_s:.5f} s (step {step} of {n_steps}) on the "
                               f"quasi-static track; try a smaller solver.low_speed_dt_s or check the parameters")
     return prep_mod.dynamic_run(model.prepared(full=False), v_kmh, dt_s, n_steps, wall, out, mon, lim)
@@ -341,7 +346,7 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
 class QuasiStatic:
     """Exact quasi-static (v -> 0) subgrade stress peaks under every fastener, front and rear bogie [Pa]
     (the lead car's), and every bogie's of a train (``bogie_peaks_Pa`` (2 n_cars, n_f), rows as
-    :attr:`vtdaf.model.kernels.Outputs.peaks`)."""
+    :attr:`vtdaf.model.kernels.layout.Outputs.peaks`)."""
 
     fastener_x_m: np.ndarray
     bogie_peaks_Pa: np.ndarray
@@ -363,7 +368,7 @@ def quasi_static_reference(model: Model, grid_dx_m: float | None = None) -> Quas
     In the limit v -> 0 the half car is statically determinate, so every wheel carries its static load
     whatever the irregularity (inertia vanishes); the stress is then a superposition of influence lines
     (:func:`vtdaf.model.system.stress_influence_lines`) for car positions every ``grid_dx_m`` along the run.  The
-    same window and bogie split as the dynamic kernel are applied (:func:`vtdaf.model.kernels.run_kernel`), so
+    same window and bogie split as the dynamic kernel are applied (:func:`vtdaf.model.kernels.explicit.run_kernel`), so
     the two compare one to one; a train's wheels all carry their static loads, and its run is the lead car's.
     """
     t0 = time.perf_counter()

@@ -18,8 +18,8 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.sparse.linalg import LinearOperator, eigsh
 
-from vtdaf.model.kernels import (N_WHEELS, TRACK_FULL, TRACK_RIGID_RAIL, TRACK_RIGID_SUBSTRUCTURE, VEH_CPZ,
-                                 VEH_G_HERTZ, VEH_KPZ, VEH_MW)
+from vtdaf.model.kernels.layout import (N_WHEELS, TRACK_FULL, TRACK_RIGID_RAIL, TRACK_RIGID_SUBSTRUCTURE, VEH_CPZ,
+                                        VEH_G_HERTZ, VEH_KPZ, VEH_MW)
 from vtdaf.model.prepared import StabilityLimit, Sizes, split_dofs
 from vtdaf.model.track import TrackModel
 from vtdaf.model.vehicle import HalfCar, hertz_stiffness
@@ -194,7 +194,7 @@ def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None
     coupling, and the largest step whose one-step map of Zhai's method has spectral radius <= 1 is found
     by bisection.  ``safety`` covers what the projection leaves out (the coupling to lower modes).
 
-    ``track_mode`` follows :mod:`vtdaf.model.kernels`: 0 the whole track, 1 the rail alone on a rigid
+    ``track_mode`` follows :mod:`vtdaf.model.kernels.layout`: 0 the whole track, 1 the rail alone on a rigid
     substructure, 2 a rigid rail (the wheels on their contacts only).
     """
     w2, cp, w_max, xi, where = _highest_modes(track, system, car, x_wheels, load_factor, track_mode, n_modes)

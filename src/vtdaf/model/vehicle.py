@@ -12,13 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vtdaf.model.kernels import (BOGIE_STRIDE, N_VEH, N_VEH_DOF, PHI_BOGIE1, PHI_BOGIE2, PHI_CAR, VEH_CPZ,
-                                  VEH_CSZ, VEH_G_HERTZ, VEH_GRAVITY, VEH_JC, VEH_JT, VEH_KPZ, VEH_KSZ, VEH_LC,
-                                  VEH_LT, VEH_MC, VEH_MT, VEH_MW, Z_BOGIE1, Z_BOGIE2, Z_CAR, Z_WHEEL)
-from vtdaf.model.kernels import N_WHEELS as N_WHEELS_PER_CAR
+from vtdaf.model.kernels.layout import (BOGIE_STRIDE, N_VEH, N_VEH_DOF, PHI_BOGIE1, PHI_BOGIE2, PHI_CAR, VEH_CPZ,
+                                         VEH_CSZ, VEH_G_HERTZ, VEH_GRAVITY, VEH_JC, VEH_JT, VEH_KPZ, VEH_KSZ, VEH_LC,
+                                         VEH_LT, VEH_MC, VEH_MT, VEH_MW, Z_BOGIE1, Z_BOGIE2, Z_CAR, Z_WHEEL)
+from vtdaf.model.kernels.layout import N_WHEELS as N_WHEELS_PER_CAR
 from vtdaf.model.params import GRAVITY_M_S2, ModelConfig
 
-# Names of the vehicle DOFs in the kernels' order (indices Z_*, PHI_* of vtdaf.model.kernels).
+# Names of the vehicle DOFs in the kernels' order (indices Z_*, PHI_* of vtdaf.model.kernels.layout).
 DOF_NAMES = ("car_bounce", "car_pitch", "bogie1_bounce", "bogie1_pitch", "bogie2_bounce", "bogie2_pitch",
              "wheel1", "wheel2", "wheel3", "wheel4")
 

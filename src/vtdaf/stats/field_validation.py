@@ -32,7 +32,7 @@ import pandas as pd
 from scipy import signal
 
 from vtdaf import paper
-from vtdaf.model import kernels as dyn
+from vtdaf.model.kernels.layout import HIST_PER_FASTENER, HIST_WHEEL_COLS
 from vtdaf.model.params import ConfigError, ModelConfig, from_dict, merge_overrides, train_track
 from vtdaf.model.scenario import irregularity, reference
 from vtdaf.model.simulate import DynamicRun, Model, run_dynamic
@@ -136,7 +136,7 @@ def fastener_peaks(model: Model, run: DynamicRun, sigma0_bogies: np.ndarray, ins
     for name, col in (("base_vel_filtered_max_m_s", 4), ("base_acc_filtered_max_m_s2", 5)):
         out = np.full(idx.size, np.nan)
         for m, i in enumerate(mon):
-            x = hist[:, dyn.HIST_WHEEL_COLS + dyn.HIST_PER_FASTENER * m + col]
+            x = hist[:, HIST_WHEEL_COLS + HIST_PER_FASTENER * m + col]
             out[np.searchsorted(idx, i)] = np.max(np.abs(instrument.filter(x, fs)))
         filtered[name] = out
     n = idx.size

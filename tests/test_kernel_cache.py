@@ -1,0 +1,94 @@
+"""The kernels' on-disk cache is keyed on every file of their package (vtdaf.model.kernels.cache).
+
+numba's own key is the file that defines a function, while the layout's constants and the jitted helpers of
+other files of the package are compiled into it.  A copy of the package in a temporary directory is compiled
+with the cache, run again (a cache hit), then a constant of its layout is changed: the function of another
+file that reads it must recompile and return the new value.  The same steps with numba's own locator show
+the stale value this prevents.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vtdaf.model.kernels import cache, car, explicit, quasi_static_track, records
+
+KERNELS = Path(cache.__file__).parent
+
+# _car_accelerations (car.py) at rest, without wheel forces: the car body's acceleration is gravity,
+# veh[VEH_GRAVITY] (13.0 for veh = 1 ... 13); with VEH_GRAVITY bound to VEH_MC's index it is veh[0] = 1.0.
+PROBE = """
+import numpy as np
+from vtdaf.model.kernels.car import _car_accelerations
+av = np.zeros(10)
+_car_accelerations(np.zeros(10), np.zeros(10), np.arange(1.0, 14.0), np.zeros(4), av)
+s = _car_accelerations.stats
+print(av[0], sum(s.cache_hits.values()), sum(s.cache_misses.values()))
+"""
+
+
+def _copy_package(root: Path) -> Path:
+    """The kernels package alone, as vtdaf.model.kernels under ``root`` (empty parent packages)."""
+    dst = root / "vtdaf" / "model" / "kernels"
+    shutil.copytree(KERNELS, dst, ignore=shutil.ignore_patterns("__pycache__"))
+    for parent in (root / "vtdaf", root / "vtdaf" / "model"):
+        (parent / "__init__.py").write_text("")
+    return dst
+
+
+def _probe(root: Path, **env) -> tuple[float, int, int]:
+    """(the car body's acceleration, cache hits, cache misses) of one fresh process on the copy at ``root``."""
+    base = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+    r = subprocess.run([sys.executable, "-c", PROBE], capture_output=True, text=True, timeout=300,
+                       env={**base, "PYTHONPATH": str(root), **env})
+    assert r.returncode == 0, r.stderr[-3000:]
+    value, hits, misses = r.stdout.split()
+    return float(value), int(hits), int(misses)
+
+
+def _edit_layout(kernels: Path):
+    layout = kernels / "layout.py"
+    layout.write_text(layout.read_text() + "\nVEH_GRAVITY = VEH_MC\n")
+
+
+def test_an_edit_to_the_layout_recompiles_the_kernels_that_read_it(tmp_path):
+    kernels = _copy_package(tmp_path)
+    assert _probe(tmp_path) == (13.0, 0, 1)      # compiled, saved beside the copy
+    assert list((kernels / "__pycache__").glob("car._car_accelerations-*.nbi"))
+    assert _probe(tmp_path) == (13.0, 1, 0)      # loaded from the cache
+    _edit_layout(kernels)
+    assert _probe(tmp_path) == (1.0, 0, 1)       # the edit is seen: recompiled
+    assert _probe(tmp_path) == (1.0, 1, 0)
+
+
+def test_numbas_own_key_would_keep_the_stale_value(tmp_path):
+    """The same steps with numba's in-tree locator, keyed on car.py alone: the edit goes unseen."""
+    kernels = _copy_package(tmp_path)
+    own = {"NUMBA_CACHE_LOCATOR_CLASSES": "InTreeCacheLocator"}
+    assert _probe(tmp_path, **own) == (13.0, 0, 1)
+    _edit_layout(kernels)
+    assert _probe(tmp_path, **own) == (13.0, 1, 0)
+
+
+def test_every_jitted_function_of_the_package_is_keyed_on_the_package():
+    jitted = [f for m in (car, records, explicit, quasi_static_track) for f in vars(m).values()
+              if hasattr(f, "py_func") and f.py_func.__module__ == m.__name__]
+    if os.environ.get("NUMBA_DISABLE_JIT") == "1":
+        pytest.skip("numba's JIT is off")
+    decorated = sum(p.read_text().count("\n@cached_njit(") for p in KERNELS.glob("*.py"))
+    assert len(jitted) == decorated > 0
+    for f in jitted:
+        locator = f._cache._impl.locator
+        assert isinstance(locator, cache.LOCATORS), f
+        assert locator.get_source_stamp() == cache.package_stamp()
+
+
+def test_the_stamp_covers_every_file_of_the_package():
+    files = sorted(p.name for p in KERNELS.glob("*.py"))
+    assert {"__init__.py", "cache.py", "car.py", "explicit.py", "layout.py", "quasi_static_track.py",
+            "records.py"} <= set(files)
+    assert [p.name for p in cache._sources()] == files
