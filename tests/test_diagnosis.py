@@ -15,7 +15,7 @@ from vtdaf.model import diagnosis as dg
 from vtdaf.model import frequency_response as fresp
 from vtdaf.model import history_spectra as hs
 from vtdaf.model import sine_response as sr
-from vtdaf import io
+from vtdaf import io, tables
 from vtdaf.model import params
 from vtdaf.model import config as model_config
 from vtdaf.model.kernels.layout import VEH_G_HERTZ, VEH_MW
@@ -279,12 +279,13 @@ def test_diagnosis_tables_write_with_units(small, tmp_path):
     pd.testing.assert_frame_equal(parts[1], freqs, check_exact=True)
     assert parts[2] == info
     pd.testing.assert_frame_equal(hs.spectra_table(h for h in [hist]), spectra, check_exact=True)
-    for df, units, name in ((transfer, dg.TRANSFER_UNITS, "t"), (spectra, hs.SPECTRA_UNITS, "s"),
-                            (freqs, dg.FREQUENCY_UNITS, "f")):
-        p = io.write_table(df, tmp_path / f"{name}.parquet", kind=f"diagnosis_{name}", units=units)
-        back = io.read_table(p)
+    for df, table in ((transfer, tables.DIAGNOSIS_TRANSFER), (spectra, tables.DIAGNOSIS_SPECTRA),
+                      (freqs, tables.DIAGNOSIS_FREQUENCIES)):
+        assert list(df.columns) == list(table.columns)  # the declared columns, in order
+        p = io.write_table(df, tmp_path / f"{table.kind}.parquet", table)
+        back = io.read_table(p, table)
         pd.testing.assert_frame_equal(back, df.reset_index(drop=True), check_dtype=False)
-        assert io.read_units(p) == {c: units[c] for c in df.columns}
+        assert io.read_units(p) == table.units
     from vtdaf.figures.common import is_blank
     from vtdaf.figures.diagnosis import fig_diagnosis
 

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtdaf import paper
+from vtdaf import paper, tables
 from vtdaf.stats import predictor_curves as pc
 from vtdaf.stats import predictor_distributions as pdist
 from vtdaf.stats import comparison, study
@@ -29,7 +29,7 @@ def synthetic_fits(grid, seeds=(0,), n=634):
     rows = []
     for s in seeds:
         for r in grid.itertuples():
-            row = {k: 0.0 for k in study.FIT_UNITS}
+            row = {k: 0.0 for k in tables.FIT.columns}
             row.update(v_kmh=r.v_kmh, lam=r.lam, seed=s, n=n, gumbel_lsq_mu=r.mu, gumbel_lsq_beta=r.beta,
                        gumbel_lsq_r2=0.99, ks_normal_reject=True, ks_gumbel_reject=False)
             rows.append(pd.DataFrame([row]))
@@ -48,7 +48,7 @@ def gumbel_daf(mu, beta, n, v=400.0, lam=0.632, seed=0):
 
 def test_fit_scenario_recovers_gumbel_parameters():
     df, units = study.fit_scenario(gumbel_daf(1.2, 0.12, 4000))
-    assert len(df) == 1 and list(df.columns) == list(units) == list(study.FIT_UNITS)
+    assert len(df) == 1 and list(df.columns) == list(units) == list(tables.FIT.columns)
     r = df.iloc[0]
     assert r["v_kmh"] == 400.0 and r["lam"] == 0.632 and r["seed"] == 0 and r["n"] == 4000
     for prefix in ("gumbel_lsq", "gumbel_mle"):
@@ -86,7 +86,7 @@ def test_parameter_grid_means_over_seeds():
     g = study.parameter_grid(fits)
     assert len(g) == 2 and (g["n_seeds"] == 2).all()
     assert np.allclose(g["mu"], grid["mu"] + 0.01)
-    assert set(g.columns) == set(study.GRID_UNITS)
+    assert set(g.columns) == set(tables.GRID.columns)
 
 
 # =========================================================================== normalisation

@@ -183,14 +183,15 @@ PASSAGE = Table(
     keys=("v_kmh", "lam", "seed", "fastener"), path="passage/v{v}_lam{lam}_s{seed}.parquet",
     writer="vtdaf scenario --out (a train)")
 
-_GOF = ("sse", "r2", "rmse")
+#: The goodness-of-fit numbers of every fitted distribution of the fit table (the fits' attribute names).
+FIT_GOODNESS = ("sse", "r2", "rmse")
 FIT = Table(
     "fit", "One scenario's DAF sample fitted: moments, Gumbel (least squares and maximum likelihood) and normal "
     "fits with their goodness of fit, K-S tests (Tables 5 and 6).",
     {"v_kmh": "km/h", "lam": "-", "seed": "-", "n": "-", "mean": "-", "sd": "-", "skew": "-",
-     **{f"gumbel_lsq_{k}": "-" for k in ("mu", "beta", *_GOF)},
-     **{f"gumbel_mle_{k}": "-" for k in ("mu", "beta", *_GOF)},
-     **{f"normal_{k}": "-" for k in ("mean", "sd", *_GOF)},
+     **{f"gumbel_lsq_{k}": "-" for k in ("mu", "beta", *FIT_GOODNESS)},
+     **{f"gumbel_mle_{k}": "-" for k in ("mu", "beta", *FIT_GOODNESS)},
+     **{f"normal_{k}": "-" for k in ("mean", "sd", *FIT_GOODNESS)},
      "ks_normal_d": "-", "ks_gumbel_d": "-", "ks_d_crit_95": "-", "ks_normal_reject": "-", "ks_gumbel_reject": "-"},
     keys=("v_kmh", "lam", "seed"), path="fits/v{v}_lam{lam}_s{seed}.parquet", writer="workflow/scripts/fit.py")
 

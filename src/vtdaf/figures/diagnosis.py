@@ -59,7 +59,7 @@ def fig_diagnosis(transfer: pd.DataFrame, spectra: pd.DataFrame, frequencies: pd
     Parameters
     ----------
     transfer, spectra, frequencies : DataFrame
-        :func:`vtdaf.model.diagnosis.diagnosis_tables` (units in :data:`vtdaf.model.diagnosis.TRANSFER_UNITS` etc.).
+        :func:`vtdaf.model.diagnosis.diagnosis_tables` (their columns: :data:`vtdaf.tables.DIAGNOSIS_TRANSFER` etc.).
     f_range_hz : (float, float), optional
         Frequency axis [Hz]; by default the frequencies of ``transfer``.
     """

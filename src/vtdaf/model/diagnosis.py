@@ -28,10 +28,6 @@ from vtdaf.model.vehicle import uncoupled_frequencies_hz
 # =========================================================================== the transfer at each speed
 
 
-TRANSFER_UNITS = {"v_kmh": "km/h", "f_Hz": "Hz", "wavelength_m": "m", "stress_transfer_kPa_mm": "kPa/mm",
-                  "stress_phase_rad": "rad", "wheel_force_transfer_kN_mm": "kN/mm", "wheel_force_phase_rad": "rad",
-                  "in_band": "-"}
-
 
 def transfer_table(rec: Receptances, speeds_kmh, band_m: tuple[float, float]) -> pd.DataFrame:
     """Tidy table of :func:`vtdaf.model.frequency_response.profile_transfer` for every speed [km/h] (one row
@@ -70,8 +66,6 @@ def _peak(f: np.ndarray, y: np.ndarray, refine) -> float:
     ff, aa = refine(f[m - 1], f[m + 1])
     return float(ff[np.argmax(aa)])
 
-
-FREQUENCY_UNITS = {"name": "-", "kind": "-", "f_Hz": "Hz", "v_kmh": "km/h"}
 
 
 def characteristic_frequencies(model, rec: Receptances, speeds_kmh, band_m: tuple[float, float],

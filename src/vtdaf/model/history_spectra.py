@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from vtdaf import tables
 from vtdaf.model.frequency_response import F_MAX_HZ
 
 #: Welch segment of the wheel-force spectra [s]: 1 Hz resolution, several averages over a 220 m run.
@@ -45,9 +46,6 @@ def welch_amplitude(t_s, y, segment_s: float = WELCH_SEGMENT_S) -> tuple[np.ndar
     return f, np.sqrt(2.0 * p)
 
 
-SPECTRA_UNITS = {"v_kmh": "km/h", "lam": "-", "seed": "-", "fastener": "-", "signal": "-", "f_Hz": "Hz",
-                 "stress_amplitude_kPa": "kPa", "force_amplitude_kN": "kN"}
-
 
 def history_spectra(history: pd.DataFrame, f_max_hz: float = F_MAX_HZ) -> pd.DataFrame:
     """Spectra of one run's monitored history table (:func:`vtdaf.model.scenario.history_table`), up to
@@ -73,14 +71,14 @@ def history_spectra(history: pd.DataFrame, f_max_hz: float = F_MAX_HZ) -> pd.Dat
                            "force_amplitude_kN": np.nan})
         df[unit_col] = a[keep]
         out.append(df)
-    return pd.concat(out, ignore_index=True)[list(SPECTRA_UNITS)]
+    return pd.concat(out, ignore_index=True)[list(tables.DIAGNOSIS_SPECTRA.columns)]
 
 
 def spectra_table(histories) -> pd.DataFrame:
     """:func:`history_spectra` of each history table of ``histories``, one table (columns
-    :data:`SPECTRA_UNITS`; empty without a history).  ``histories`` may be a generator that reads each table
+    :data:`vtdaf.tables.DIAGNOSIS_SPECTRA`; empty without a history).  ``histories`` may be a generator that reads each table
     when its turn comes, so that one history at a time is in memory."""
     parts = [history_spectra(h) for h in histories]
     if not parts:
-        return pd.DataFrame({k: pd.Series(dtype=object if k == "signal" else float) for k in SPECTRA_UNITS})
+        return pd.DataFrame({k: pd.Series(dtype=object if k == "signal" else float) for k in tables.DIAGNOSIS_SPECTRA.columns})
     return pd.concat(parts, ignore_index=True)

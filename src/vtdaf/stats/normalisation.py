@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from vtdaf import paper
+from vtdaf import paper, tables
 from vtdaf.stats import fitting
 from vtdaf.stats.predictor_curves import PredictorCoefficients
 from vtdaf.stats.study import as_grid
@@ -47,8 +47,6 @@ __all__ = [
     "speed_index_beta",
     "irregularity_index_mu",
     "irregularity_index_beta",
-    "INDEX_UNITS",
-    "REGRESSION_UNITS",
     "PAPER_SEGMENTS",
     "Normalisation",
     "normalisation",
@@ -171,13 +169,6 @@ def _at_v(table: pd.DataFrame, v0: float, what: str) -> pd.Series:
     return table.iloc[:, int(np.argmax(hit))]
 
 
-INDEX_UNITS = {"v_kmh": "km/h", "lam": "-", "mu": "-", "beta": "-", "mu_400": "-", "beta_400": "-",
-               "mu_0632": "-", "mu_099": "-", "beta_0632": "-", "I_mu_v": "-", "I_beta_v": "-",
-               "I_mu_lam": "-", "I_beta_lam": "-"}
-
-REGRESSION_UNITS = {"equation": "-", "variant": "-", "coefficient": "-", "segment": "-", "value": "varies",
-                    "unit": "-", "paper_value": "varies", "r2": "-", "sse": "-", "n": "-"}
-
 #: The paper's segment labels of Eqs. 17-18, e.g. "(100,300]", which name the rows of the comparison.
 PAPER_SEGMENTS = {"Eq. 17": paper.segment_labels(paper.EQ17["breakpoints"]),
                    "Eq. 18": paper.segment_labels(paper.EQ18["breakpoints"])}
@@ -254,7 +245,7 @@ def normalisation(fits: pd.DataFrame, *, v_min_lambda_fit: float = 100.0, min_de
         A named tuple of the five below.
     indices : DataFrame
         One row per grid point: μ, β, the normalising values μ(400, λ), β(400, λ),
-        μ(v, 0.632), μ(v, 0.99), β(v, 0.632) and the four indices; units :data:`INDEX_UNITS`.
+        μ(v, 0.632), μ(v, 0.99), β(v, 0.632) and the four indices; units :data:`vtdaf.tables.NORMALISATION_INDICES`.
     units : dict
     regression : DataFrame
         Tidy rows (equation, variant, coefficient, segment, value, unit, paper_value, r2, sse, n).
@@ -370,7 +361,7 @@ def normalisation(fits: pd.DataFrame, *, v_min_lambda_fit: float = 100.0, min_de
         rows += _simple_rows(eq, [(name, val, "-")], np.nan, np.nan, 1)
         rows[-1]["variant"] = "characteristic"
 
-    reg = pd.DataFrame(rows, columns=list(REGRESSION_UNITS))
+    reg = pd.DataFrame(rows, columns=list(tables.REGRESSION.columns))
     reg["segment"] = reg["segment"].astype(np.int64)
     reg["n"] = reg["n"].astype(np.int64)
 
@@ -382,7 +373,7 @@ def normalisation(fits: pd.DataFrame, *, v_min_lambda_fit: float = 100.0, min_de
         mu_char_high=m99, mu_char_mid=m632, beta_char_mid=b632,
         v_char=_V_CHAR, lam_mid=_LAM_MID, lam_high=_LAM_HIGH, v_min=0.0, v_max=v_max,
     )
-    return Normalisation(idx, dict(INDEX_UNITS), reg, dict(REGRESSION_UNITS), coef)
+    return Normalisation(idx, tables.NORMALISATION_INDICES.units, reg, tables.REGRESSION.units, coef)
 
 
 def boundary_coefficients(regression_df: pd.DataFrame, equation: str) -> tuple[float, float, float]:

@@ -35,7 +35,6 @@ from vtdaf import paper
 
 __all__ = [
     "PredictorCoefficients",
-    "COEFFICIENT_UNITS",
     "piecewise_linear",
     "linear_exponential",
     "cubic_through_origin",
@@ -177,9 +176,6 @@ class PredictorCoefficients:
             out[name] = float(g["value"].iloc[0]) if (g["index"] < 0).all() else [float(x) for x in g["value"]]
         return cls.from_dict(out)
 
-
-#: Units of :meth:`PredictorCoefficients.to_table`.
-COEFFICIENT_UNITS = {"name": "-", "index": "-", "value": "varies"}
 
 
 def check_piecewise(breakpoints, slopes, intercepts, name: str = "piecewise") -> None:

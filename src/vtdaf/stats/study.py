@@ -20,11 +20,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from vtdaf import tables
 from vtdaf.stats import extremes
 
 __all__ = [
-    "FIT_UNITS",
-    "GRID_UNITS",
     "KEYS",
     "fit_scenario",
     "combine_fits",
@@ -35,19 +34,6 @@ __all__ = [
 
 KEYS = ["v_kmh", "lam", "seed"]
 
-_GOF = ("sse", "r2", "rmse")
-
-FIT_UNITS: dict[str, str] = {
-    "v_kmh": "km/h", "lam": "-", "seed": "-", "n": "-", "mean": "-", "sd": "-", "skew": "-",
-    **{f"gumbel_lsq_{k}": "-" for k in ("mu", "beta", *_GOF)},
-    **{f"gumbel_mle_{k}": "-" for k in ("mu", "beta", *_GOF)},
-    **{f"normal_{k}": "-" for k in ("mean", "sd", *_GOF)},
-    "ks_normal_d": "-", "ks_gumbel_d": "-", "ks_d_crit_95": "-", "ks_normal_reject": "-",
-    "ks_gumbel_reject": "-",
-}
-
-GRID_UNITS: dict[str, str] = {"v_kmh": "km/h", "lam": "-", "mu": "-", "beta": "-", "n_seeds": "-",
-                              "gumbel_lsq_r2_min": "-"}
 
 
 # =========================================================================== per scenario
@@ -76,7 +62,7 @@ def fit_scenario(daf: pd.DataFrame) -> tuple[pd.DataFrame, dict]:
         One row: keys; ``n``, ``mean``, ``sd``, ``skew``; Gumbel least-squares (the paper's
         estimator) and maximum-likelihood location/scale with SSE, R², RMSE against the ECDF;
         normal (moments) mean/sd with the same scores; K–S statistics of both, the 0.95 critical
-        value 1.36/√n and the reject decisions. Units dict :data:`FIT_UNITS`.
+        value 1.36/√n and the reject decisions. Units dict :data:`vtdaf.tables.FIT`.
 
     Raises
     ------
@@ -99,13 +85,13 @@ def fit_scenario(daf: pd.DataFrame) -> tuple[pd.DataFrame, dict]:
            "n": int(d["n"]), "mean": d["mean"], "sd": d["sd"], "skew": d["skew"]}
     for prefix, fit in (("gumbel_lsq", g), ("gumbel_mle", m)):
         row.update({f"{prefix}_mu": fit.mu, f"{prefix}_beta": fit.beta})
-        row.update({f"{prefix}_{s}": getattr(fit, s) for s in _GOF})
-    row.update({"normal_mean": nf.mean, "normal_sd": nf.sd, **{f"normal_{s}": getattr(nf, s) for s in _GOF}})
+        row.update({f"{prefix}_{s}": getattr(fit, s) for s in tables.FIT_GOODNESS})
+    row.update({"normal_mean": nf.mean, "normal_sd": nf.sd, **{f"normal_{s}": getattr(nf, s) for s in tables.FIT_GOODNESS}})
     row.update({"ks_normal_d": ks_n.d, "ks_gumbel_d": ks_g.d, "ks_d_crit_95": ks_g.d_crit_95,
                 "ks_normal_reject": ks_n.reject, "ks_gumbel_reject": ks_g.reject})
     df = pd.DataFrame([row])
     df["seed"] = df["seed"].astype(np.int64)
-    return df, dict(FIT_UNITS)
+    return df, tables.FIT.units
 
 
 def combine_fits(fits: list[pd.DataFrame]) -> tuple[pd.DataFrame, dict]:
@@ -119,12 +105,12 @@ def combine_fits(fits: list[pd.DataFrame]) -> tuple[pd.DataFrame, dict]:
     if len(fits) == 0:
         raise ValueError("combine_fits needs at least one fit table")
     df = pd.concat(list(fits), ignore_index=True)
-    check_columns(df, FIT_UNITS, "fit table")
+    check_columns(df, tables.FIT.columns, "fit table")
     dup = df.duplicated(KEYS)
     if dup.any():
         raise ValueError(f"scenario(s) fitted twice: {df.loc[dup, KEYS].to_dict('records')[:5]}")
     df = df.sort_values(KEYS, kind="stable").reset_index(drop=True)
-    return df[list(FIT_UNITS)], dict(FIT_UNITS)
+    return df[list(tables.FIT.columns)], tables.FIT.units
 
 
 def parameter_grid(fits: pd.DataFrame) -> pd.DataFrame:
@@ -134,7 +120,7 @@ def parameter_grid(fits: pd.DataFrame) -> pd.DataFrame:
     -------
     DataFrame
         Columns ``v_kmh`` [km h⁻¹], ``lam`` [-], ``mu`` [-], ``beta`` [-], ``n_seeds`` [-],
-        ``gumbel_lsq_r2_min`` [-], sorted by (v, λ); units :data:`GRID_UNITS`. The implicit
+        ``gumbel_lsq_r2_min`` [-], sorted by (v, λ); units :data:`vtdaf.tables.GRID`. The implicit
         v = 0 point (μ = 1, β = 0) is not added.
     """
     check_columns(fits, ["v_kmh", "lam", "gumbel_lsq_mu", "gumbel_lsq_beta"], "fits")
