@@ -164,7 +164,7 @@ def test_bogie_static_stress_against_eq9(engine_cfg, preset):
     """Continuous slab and base on a very stiff SCC layer (one laminated beam, as paper Eqs. 9-10 take it): the
     peak quasi-static stress under a bogie of each preset equals Eq. 9 summed over its two axles (the preset's
     static axle load, its wheelbase) at the bogie centre, to 3.5 %; the model lies above it (the rail spreads
-    each axle load towards the bogie centre, tests/test_engine_statics.py): measured +2.91 % for each preset
+    each axle load towards the bogie centre, tests/test_system.py): measured +2.91 % for each preset
     (18.88 against 18.35 kPa for the paper's car, 18.31 / 17.79 for CRH-2, 20.66 / 20.08 for CRH-3)."""
     cfg = engine_cfg(n_slabs=12, track={"base_continuity": "continuous", "slab_continuity": "continuous"},
                      scc={"stiffness_N_m2": 1e12}, vehicle={"preset": preset}, start_offset_m=30.0,

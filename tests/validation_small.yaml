@@ -1,4 +1,4 @@
-# A small validation for tests/test_validation.py: overrides of config.yaml.  A 26 m run (its track made by
+# A small validation for tests/test_field_validation.py: overrides of config.yaml.  A 26 m run (its track made by
 # train_track for one car and for two), one speed, one lambda, two seeds and five sampled fasteners, so that
 # `snakemake -j2 validation` takes seconds.
 solver:

@@ -433,7 +433,7 @@ def static_passage_kPa(model: Model, fastener: int, x_car_m, block: int = PASSAG
     the same superposition as the quasi-static σ0 (the model's counterpart of paper Eq. 9).
 
     The positions are taken ``block`` at a time into a preallocated result; each position's value is the
-    same sum of the same dot products whatever the block (checked in tests/test_engine_statics.py).
+    same sum of the same dot products whatever the block (checked in tests/test_system.py).
     """
     x = np.asarray(x_car_m, dtype=float)
     car, track, system = model.car, model.track, model.system

@@ -160,7 +160,7 @@ def continuous_base_mode_count(length_m: float, ei: float, k_sub: float) -> int:
     deflection is 8 / (3 pi) (xi / kappa)^3 = 3e-3 of it (xi = 1 / l_c), far less under the slab-spread
     load the base carries.  Modes are kept down to the
     wavelength 2 L / n = l_c: n = ceil(2 L / l_c) (480 on the paper's 306.18 m track).  Measured on that
-    track against 800 modes (tests/test_continuous_base.py), the static subgrade stress within 10 m of a
+    track against 800 modes (tests/test_track.py), the static subgrade stress within 10 m of a
     bogie is off by 1-2 % with 150 modes, 1e-3 with 300 and 1.5e-4 with 480.  The highest mode then stands
     at 1.2 kHz, below the rail's 1.32 kHz that governs the stable time step (more modes would lower it:
     the step limit includes the base modes).

@@ -21,7 +21,7 @@ The cache.  numba keys a cached function on its own file alone, but the layout's
 of :mod:`~vtdaf.model.kernels.car` and :mod:`~vtdaf.model.kernels.records` are compiled into the kernels
 of the other files.  So every jitted function here is cached under a stamp of all the package's sources
 (:func:`vtdaf.model.kernels.cache.package_stamp`, through numba's cache locators): an edit to any file
-recompiles them all on their next call, and ``tests/test_kernel_cache.py`` proves it on a copy of the
+recompiles them all on their next call, and ``tests/test_kernels_cache.py`` proves it on a copy of the
 package.  Keep jitted code and the values it reads inside this package; a value it read from elsewhere
 would again be frozen into the cache unseen.
 """

@@ -16,7 +16,7 @@ that list that accept this package's files only: numba's own (``NUMBA_CACHE_DIR`
 kernel on its next call (all of them, even those the edit cannot touch: a few seconds once).  Functions
 elsewhere keep numba's locators.  The list is numba's internal API (numba 0.68, pinned in environment.txt):
 should a numba release rename it, importing this module fails, rather than the kernels going stale, and
-``tests/test_kernel_cache.py`` checks that an edit to the layout reaches a cached kernel.  Setting
+``tests/test_kernels_cache.py`` checks that an edit to the layout reaches a cached kernel.  Setting
 ``NUMBA_CACHE_LOCATOR_CLASSES`` replaces the list, and with it this key.
 
 Every jitted function of the package is made with :func:`cached_njit`, which imports this module before

@@ -164,7 +164,7 @@ def test_removing_an_octave_drops_the_variance_by_its_weight(study, record_prope
         lines.append(f"{r['v_kmh']:6.0f} {r['octave_m'][0]:4.1f}-{r['octave_m'][1]:<5.1f} {w:7.3f} "
                      f"{m:6.3f} ± {se:5.3f} {m / w:6.2f} {tolerance(w, se):6.3f}")
     print("\n".join(lines))
-    record_property("timing", f"test_daf_weights_runs: {study['wall_s']:.1f} s for the study")
+    record_property("timing", f"test_daf_wavelengths: {study['wall_s']:.1f} s for the study")
     for r in study["rows"]:
         w, m, se = r["weight"], r["drop"], r["se"]
         assert K_SE * se < 0.12, r

@@ -4,7 +4,7 @@ Per rail (defaults): base m_b = 2500 x 3.1 x 0.3 / 2 = 1162.5 kg/m, EI_b = 1.133
 k_s = 1.7e8 N/m^2, so l_c = (4 EI_b / k_s)^(1/4) = 1.2779 m; SCC k_f = 1.25e9 N/m^2.  The reference is the
 free-free FE base over the whole track (solver.continuous_base_shapes = free_free_fe), which works on short
 tracks only; the closed forms (paper Eqs. 9-10, the Fourier solution of the infinite layered track) are in
-tests/test_engine_statics.py, run there with both base representations.
+tests/test_system.py, run there with both base representations.
 """
 
 import numpy as np
