@@ -43,7 +43,7 @@ def remove_octave(eta, dx_m, short_m, long_m):
 
 def stress_at_front_bogie(model, run, fasteners):
     """Subgrade stress [Pa] of each of ``fasteners`` when the front bogie centre stands over it."""
-    from vtdaf.model.simulate import KMH, history_columns
+    from vtdaf.model.prepared import KMH, history_columns
 
     names = [c for c, _ in history_columns(run.monitored)]
     h = run.history[~np.isnan(run.history[:, 0])]

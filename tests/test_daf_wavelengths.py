@@ -57,7 +57,8 @@ import pytest
 from vtdaf.model import config as model_config
 from vtdaf.model.daf_wavelengths import config_weights
 from vtdaf.model.irregularity import generate_profile, spectrum_options
-from vtdaf.model.simulate import KMH, build_model, history_columns
+from vtdaf.model.simulate import build_model
+from vtdaf.model.prepared import KMH, history_columns
 from vtdaf.model.spectra import octave_bands_m
 from vtdaf.stats.scenario_fit import run_on_profile
 

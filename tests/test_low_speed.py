@@ -11,8 +11,8 @@ from vtdaf.model import low_speed as ls
 from vtdaf.model.kernels.layout import RD_SUBGRADE, TRACK_RIGID_RAIL
 from vtdaf.model.params import ConfigError, from_dict
 from vtdaf.model.scenario import history_table, irregularity, peaks_table
-from vtdaf.model.simulate import (SimulationError, build_model, quasi_static_reference, run_dynamic,
-                                  run_quasi_static_track)
+from vtdaf.model.simulate import build_model, quasi_static_reference, run_dynamic, run_quasi_static_track
+from vtdaf.model.prepared import SimulationError
 from vtdaf.model.system import rail_load_vector, static_solve, stress_influence_lines
 
 # The explicit 5 km/h reference at solver.dt_s = 1e-4 s (low_speed_explicit_dt_s 0; the default is 1.7e-4 s).

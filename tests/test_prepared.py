@@ -17,7 +17,8 @@ from vtdaf import workflow_support as ws
 from vtdaf.model import prepared
 from vtdaf.model.params import from_dict
 from vtdaf.model.scenario import history_table, irregularity, peaks_table
-from vtdaf.model.simulate import SimulationError, build_model, run_dynamic
+from vtdaf.model.simulate import build_model, run_dynamic
+from vtdaf.model.prepared import SimulationError
 
 SHORT = {"track": {"n_slabs": 9}, "solver": {"start_offset_m": 20.5, "run_length_m": 30.0}}
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from vtdaf.model.params import from_dict
-from vtdaf.model.scenario import check_scenario, reference, scenario_id
+from vtdaf.model.scenario import reference, scenario_id
+from vtdaf.model.naming import check_scenario
 from vtdaf.stats.scenario_fit import run_scenario
 from vtdaf.model.simulate import build_model
 

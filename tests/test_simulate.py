@@ -14,6 +14,7 @@ from scipy.integrate import quad
 
 from vtdaf.model import irregularity as irr
 from vtdaf.model import simulate as sim
+from vtdaf.model.prepared import SimulationError
 from vtdaf.model import system as sy
 from vtdaf.model.kernels.explicit import accelerations_once
 from vtdaf.model.kernels.layout import (HIST_WHEEL_COLS, LOAD_CONSTANT, STATUS_NONFINITE, STATUS_OK, TRACK_FULL,
@@ -145,7 +146,7 @@ def test_fryba_moving_load(engine_cfg, kernel_run, v_m_s):
                           track_mode=TRACK_RIGID_SUBSTRUCTURE, load_mode=LOAD_CONSTANT,
                           p_const=p_const, monitored=[i_mon])
     h = run.history
-    # History columns (simulate.history_columns): 1 car position, 6 wheel 1 rail displacement, then per
+    # History columns (prepared.history_columns): 1 car position, 6 wheel 1 rail displacement, then per
     # monitored fastener from HIST_WHEEL_COLS: fastener force first.
     x_load = h[:, 1] + model.car.wheel_offsets[0]
     steady = (x_load > 25.0) & (x_load < 40.0)
@@ -211,7 +212,7 @@ def test_unstable_time_step_is_refused(engine_cfg):
     model = sim.build_model(engine_cfg())
     lim = model.stability(TRACK_FULL)
     assert 1.0e-4 < lim.dt_max_s < 3.0e-4
-    with pytest.raises(sim.SimulationError) as err:
+    with pytest.raises(SimulationError) as err:
         sim.run_dynamic(model, 300.0, np.zeros(4), 100.0, dt_s=3e-4)
     msg = str(err.value)
     assert "solver.dt_s = 0.0003 s" in msg
@@ -279,7 +280,7 @@ def test_every_accepted_time_step_is_stable(engine_cfg, kernel_run):
         run = sim.run_dynamic(model, 400.0, np.zeros(4), 100.0, dt_s=dt, run_length_m=20.0)
         car = f"max wheel force {run.wheel_force_max_N / model.car.static_wheel_load:.3f} P0"
         car_ok = run.wheel_force_max_N < 1.2 * model.car.static_wheel_load
-    except sim.SimulationError as exc:
+    except SimulationError as exc:
         car, car_ok = str(exc), False
     summary = (f"dt = {dt:.4g} s: spectral radius {radius:.4f}, constant-load kernel status {status} "
                f"max rail disp {w_max:.3g} m, car run: {car}")
@@ -304,7 +305,7 @@ def test_blowup_guard_names_the_time(engine_cfg):
     profile = np.zeros(int(52 / dx))
     profile[int(30.0 / dx):] = -0.3
     v = 200.0 / 3.6
-    with pytest.raises(sim.SimulationError, match="blew up") as err:
+    with pytest.raises(SimulationError, match="blew up") as err:
         sim.run_dynamic(model, 200.0, profile, dx)
     t = _reported_time(str(err.value))
     t_arrive = (30.0 - dx - 22.0) / v
@@ -318,7 +319,7 @@ def test_nonfinite_profile_is_refused_naming_x(engine_cfg):
     for bad in (np.nan, -np.inf):
         profile = np.zeros(int(52 / dx))
         profile[int(round(30.0 / dx))] = bad
-        with pytest.raises(sim.SimulationError, match=r"not finite at x = 30 m"):
+        with pytest.raises(SimulationError, match=r"not finite at x = 30 m"):
             sim.run_dynamic(model, 200.0, profile, dx)
 
 

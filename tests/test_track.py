@@ -13,6 +13,7 @@ from scipy.integrate import quad
 
 from vtdaf.model import config as model_config
 from vtdaf.model import simulate as sim
+from vtdaf.model.prepared import SimulationError
 from vtdaf.model import system as sy
 from vtdaf.model import track as trk
 from vtdaf.model.kernels.layout import TRACK_FULL
@@ -218,5 +219,5 @@ def test_stable_time_step_includes_the_base_modes():
     assert lim.omega_max_rad_s == pytest.approx(w_base, rel=1e-2)
     assert lim.dt_max_s == pytest.approx(0.95 * 2.0 / lim.omega_max_rad_s, rel=3e-2)
     assert lim.dt_max_s < 0.5 * lim_j.dt_max_s
-    with pytest.raises(sim.SimulationError, match="base"):
+    with pytest.raises(SimulationError, match="base"):
         sim.run_dynamic(many, 400.0, np.zeros(4), 100.0, dt_s=1.1 * lim.dt_max_s, run_length_m=1.0)

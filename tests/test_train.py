@@ -17,6 +17,7 @@ import pytest
 
 from vtdaf.model import analytical
 from vtdaf.model import simulate as sim
+from vtdaf.model.prepared import SimulationError
 from vtdaf.model.config import load_config
 from vtdaf.model.daf import passage_frame
 from vtdaf.model.scenario import irregularity
@@ -204,5 +205,5 @@ def test_train_scenario_fits_each_car_and_the_passage(profile):
 def test_train_needs_explicit_low_speed_runs():
     """The quasi-static track carries one car: a train at 5 km/h with that method is refused by name."""
     cfg = _cfg(cars=2, start_offset_m=95.0, solver={"low_speed_method": "quasi_static_track"})
-    with pytest.raises(sim.SimulationError, match="train.cars"):
+    with pytest.raises(SimulationError, match="train.cars"):
         sim.run_dynamic(sim.build_model(cfg), 5.0, np.zeros(8), 100.0)

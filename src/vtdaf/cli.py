@@ -195,12 +195,8 @@ def _cmd_scenario(args) -> int:
     from vtdaf import io, tables
     from vtdaf.model.physical_checks import check_physical
     from vtdaf.model.config import reading_summary
-    from vtdaf.model.scenario import (
-        check_scenario,
-        history_table,
-        peaks_table,
-        scenario_id,
-    )
+    from vtdaf.model.scenario import history_table, peaks_table, scenario_id
+    from vtdaf.model.naming import check_scenario
     from vtdaf.model.simulate import build_model
     from vtdaf.stats.scenario_fit import run_scenario
 
@@ -678,7 +674,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     from vtdaf.model.params import ConfigError
-    from vtdaf.model.simulate import SimulationError
+    from vtdaf.model.prepared import SimulationError
 
     try:
         return args.func(args)

@@ -32,7 +32,7 @@ import numpy as np
 
 from vtdaf import tables
 from vtdaf.model.frequency_response import F_MIN_HZ, Receptances, frequency_grid, receptances
-from vtdaf.model.simulate import KMH
+from vtdaf.model.prepared import KMH
 
 __all__ = ["F_MAX_HZ", "N_FREQUENCIES", "N_WAVENUMBERS", "VarianceWeights", "stress_receptances",
            "stress_transfer", "top_frequency_hz", "variance_weights", "config_weights", "octave_weights",

@@ -18,7 +18,7 @@ from vtdaf.model.history_spectra import spectra_table
 from vtdaf.model.irregularity import spectrum_options
 from vtdaf.model.naming import DIAGNOSIS_SPEEDS_KMH
 from vtdaf.model.params import ModelConfig
-from vtdaf.model.simulate import KMH
+from vtdaf.model.prepared import KMH
 from vtdaf.model.vehicle import uncoupled_frequencies_hz
 
 # The diagnosis's speeds and sample live in vtdaf.model.naming, which the workflow reads without this module's

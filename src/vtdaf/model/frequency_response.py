@@ -45,7 +45,7 @@ from scipy.linalg import lu_factor, lu_solve, solve
 from scipy.sparse.csgraph import connected_components
 
 from vtdaf.model.kernels.layout import N_VEH_DOF, N_WHEELS, VEH_G_HERTZ, Z_WHEEL
-from vtdaf.model.simulate import KMH
+from vtdaf.model.prepared import KMH
 from vtdaf.model.vehicle import HalfCar, hertz_stiffness, suspension_matrices
 
 #: The frequency grid of the transfer functions: log-spaced, from below the car body modes (~1 Hz) to

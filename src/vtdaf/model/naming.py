@@ -47,7 +47,7 @@ def sample_name(lam: float, seed: int) -> str:
 
 def monitored_fasteners(history) -> list[int]:
     """Indices of the fasteners a history table monitors, from its ``f<i>_...`` column names (the names of
-    :func:`vtdaf.model.simulate.history_columns`): ``history`` is the table (a DataFrame) or its column names
+    :func:`vtdaf.model.prepared.history_columns`): ``history`` is the table (a DataFrame) or its column names
     (:func:`vtdaf.io.column_names`, for a job that reads columns without pandas)."""
     names = history.columns if hasattr(history, "columns") else history
     found = {int(m.group(1)) for c in names if (m := re.fullmatch(r"f(\d+)_.*", c))}

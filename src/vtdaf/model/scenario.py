@@ -13,11 +13,12 @@ import numpy as np
 import pandas as pd
 
 from vtdaf.model.irregularity import generate_profile, spectrum_options
-from vtdaf.model.naming import check_scenario, scenario_id  # noqa: F401  (check_scenario re-exported)
+from vtdaf.model.naming import scenario_id
 from vtdaf.model.params import ModelConfig
 from vtdaf.model.daf import daf_frame, train_daf_frame
 from vtdaf.model.prepared import history_table_columns, peaks_columns
-from vtdaf.model.simulate import DynamicRun, Model, QuasiStatic, quasi_static_reference, run_dynamic
+from vtdaf.model.simulate import Model, ReferencePassage, quasi_static_reference, run_dynamic
+from vtdaf.model.prepared import DynamicRun
 
 
 def irregularity(cfg: ModelConfig, length_m: float, lam: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -54,7 +55,7 @@ def reference(model: Model, lam: float = 0.0, seed: int = 0, eta_m: np.ndarray |
     the track's grid (a measured record's stretch, named ``label`` in the log) when given."""
     cfg = model.cfg
     if cfg.daf.reference == "quasi_static":
-        qs: QuasiStatic = quasi_static_reference(model)
+        qs: ReferencePassage = quasi_static_reference(model)
         return Reference("quasi_static", qs.bogie_peaks_Pa, qs.wall_s, False)
     if eta_m is None:
         _, eta_m = irregularity(cfg, model.track.length_m, lam, seed)

@@ -19,9 +19,9 @@ from vtdaf.model.kernels.layout import (LOAD_CONSTANT, LOAD_VEHICLE, N_TP, STATU
                                         output_arrays)
 from vtdaf.model.kernels.quasi_static_track import run_low_speed_kernel
 from vtdaf.model.params import ModelConfig, lead_run_m
-# The run's outputs and errors live with the prepared model's run (light: no scipy); re-exported here.
-from vtdaf.model.prepared import (BLOWUP_M, KMH, START_HALF_STEP_M, DynamicRun, Prepared, SimulationError,  # noqa: F401
-                                  Sizes, StabilityLimit, history_columns)
+# The run's outputs and errors live with the prepared model's run (light: no scipy).
+from vtdaf.model.prepared import (BLOWUP_M, KMH, START_HALF_STEP_M, DynamicRun, Prepared, SimulationError,
+                                  Sizes, StabilityLimit)
 from vtdaf.model.system import (TrackSystem, assemble, rail_load_vector, stable_time_step, static_solve,
                                 stress_influence_lines, stress_influence_modes, verified_time_step)
 from vtdaf.model.track import TrackModel, build_track
@@ -343,8 +343,12 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
 
 
 @dataclass
-class QuasiStatic:
-    """Exact quasi-static (v -> 0) subgrade stress peaks under every fastener, front and rear bogie [Pa]
+class ReferencePassage:
+    """The sigma_0 reference of Eq. 11 (``daf.reference = quasi_static``): the car passing the smooth track at
+    v -> 0.  Not to be confused with ``solver.low_speed_method = quasi_static_track``, a dynamic car on a track
+    held in its quasi-static shape (:func:`run_quasi_static_track`).
+
+    Exact quasi-static (v -> 0) subgrade stress peaks under every fastener, front and rear bogie [Pa]
     (the lead car's), and every bogie's of a train (``bogie_peaks_Pa`` (2 n_cars, n_f), rows as
     :attr:`vtdaf.model.kernels.layout.Outputs.peaks`)."""
 
@@ -362,7 +366,7 @@ class QuasiStatic:
         return self.bogie_peaks_Pa[1]
 
 
-def quasi_static_reference(model: Model, grid_dx_m: float | None = None) -> QuasiStatic:
+def quasi_static_reference(model: Model, grid_dx_m: float | None = None) -> ReferencePassage:
     """Peak static subgrade stress at every fastener as the car rolls over a smooth or irregular rail.
 
     In the limit v -> 0 the half car is statically determinate, so every wheel carries its static load
@@ -406,7 +410,7 @@ def quasi_static_reference(model: Model, grid_dx_m: float | None = None) -> Quas
         bg = 2 * c + (rel < car_off[c])
         for b in range(2 * train.n_cars):
             bogies[b, blk] = np.where(win & (bg == b), sigma, -np.inf).max(axis=0)
-    return QuasiStatic(x_f.copy(), bogies, dx, time.perf_counter() - t0)
+    return ReferencePassage(x_f.copy(), bogies, dx, time.perf_counter() - t0)
 
 
 def _common_step(offsets: np.ndarray, dx: float) -> float:

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vtdaf.model.simulate import KMH, SimulationError, history_columns, run_dynamic
+from vtdaf.model.simulate import run_dynamic
+from vtdaf.model.prepared import KMH, SimulationError, history_columns
 
 
 #: The check by time runs: fasteners within CORE_M of their base's middle (the transfer is computed at a base

@@ -35,7 +35,8 @@ from vtdaf import paper, tables
 from vtdaf.model.kernels.layout import HIST_PER_FASTENER, HIST_WHEEL_COLS
 from vtdaf.model.params import ConfigError, ModelConfig, from_dict, merge_overrides, train_track
 from vtdaf.model.scenario import irregularity, reference
-from vtdaf.model.simulate import DynamicRun, Model, run_dynamic
+from vtdaf.model.simulate import Model, run_dynamic
+from vtdaf.model.prepared import DynamicRun
 
 __all__ = ["Instrument", "QUANTITIES", "STATISTICS", "samples", "case_config", "sample_fasteners", "fastener_peaks",
            "run_statistics", "run_case", "line_comparison"]

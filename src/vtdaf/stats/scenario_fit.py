@@ -10,9 +10,11 @@ import pandas as pd
 
 from vtdaf.model.naming import scenario_id
 from vtdaf.model.daf import passage_frame
-from vtdaf.model.scenario import Reference, check_scenario, daf_table, irregularity, reference
+from vtdaf.model.scenario import Reference, daf_table, irregularity, reference
+from vtdaf.model.naming import check_scenario
 from vtdaf.model.profile_run import run_profile
-from vtdaf.model.simulate import DynamicRun, Model
+from vtdaf.model.simulate import Model
+from vtdaf.model.prepared import DynamicRun
 from vtdaf.stats import extremes
 
 __all__ = ["ScenarioResult", "run_scenario", "run_on_profile", "RECORD_SEED", "car_fits", "train_fit"]
