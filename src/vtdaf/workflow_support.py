@@ -509,11 +509,11 @@ def irregularity_tables(cfg: ModelConfig, lam: float, seed: int):
     import numpy as np
     import pandas as pd
 
-    from vtdaf.model.irregularity import periodogram, spectrum_options, target_psd
-    from vtdaf.model.scenario import irregularity
+    # not vtdaf.model.scenario's: that module loads the dynamics, so that its sources would rerun this job
+    from vtdaf.model.irregularity import config_profile, periodogram, spectrum_options, target_psd
 
     ir = cfg.irregularity
-    x, eta = irregularity(cfg, cfg.track_length_m, lam, seed)
+    x, eta = config_profile(ir, cfg.track_length_m, lam, seed)
     f, s = periodogram(eta, ir.dx_m)
     opts = spectrum_options(ir)
     band = (f >= 1.0 / opts["wavelength_max_m"]) & (f <= 1.0 / opts["wavelength_min_m"])

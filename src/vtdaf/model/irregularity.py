@@ -39,6 +39,7 @@ __all__ = [
     "psd",
     "band_variance",
     "generate_profile",
+    "config_profile",
     "periodogram",
 ]
 
@@ -524,6 +525,13 @@ def generate_profile(
     eta_m = math.sqrt(scale) * base
     x_m = dx_m * np.arange(n)
     return x_m, eta_m
+
+
+def config_profile(ir, length_m: float, lam: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """The vertical profile (x [m], eta [m]) of ``length_m`` [m] that a config's ``irregularity`` section
+    ``ir`` gives at λ and seed: :func:`generate_profile` on the config's reading (:func:`spectrum_options`)."""
+    return generate_profile(length_m, ir.dx_m, lam, seed, generation_length_m=ir.generation_length_m,
+                            **spectrum_options(ir))
 
 
 def periodogram(eta_m, dx_m):

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from vtdaf.model.irregularity import generate_profile, spectrum_options
+from vtdaf.model.irregularity import config_profile
 from vtdaf.model.naming import check_scenario, scenario_id  # noqa: F401  (check_scenario re-exported)
 from vtdaf.model.params import ModelConfig
 from vtdaf.model.daf import daf_frame, train_daf_frame
@@ -22,9 +22,7 @@ from vtdaf.model.simulate import DynamicRun, Model, QuasiStatic, quasi_static_re
 
 def irregularity(cfg: ModelConfig, length_m: float, lam: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """The vertical profile (x [m], eta [m]) of a scenario along the whole track."""
-    ir = cfg.irregularity
-    return generate_profile(length_m, ir.dx_m, lam, seed, generation_length_m=ir.generation_length_m,
-                            **spectrum_options(ir))
+    return config_profile(cfg.irregularity, length_m, lam, seed)
 
 
 @dataclass
