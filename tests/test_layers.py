@@ -21,6 +21,7 @@ ALLOWED = {
     "cli": {"paper", "io", "top", "model", "stats", "inspection", "calibration", "figures"},
     "__main__": {"cli"},
     "workflow_support": {"paper", "io", "top", "model", "stats", "inspection", "calibration", "figures"},
+    "workflow_imports": set(),
 }
 
 
