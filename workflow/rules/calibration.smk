@@ -13,7 +13,7 @@ rule calibrate:
     input:
         targets=CAL_TARGETS,
         records=CAL_RECORDS,
-        sources=CALIBRATION_SOURCES,
+        sources=sources_of("calibration.py"),
     output:
         overlay=f"{ws.CALIBRATION_DIR}/overlay.yaml",
         residuals=f"{ws.CALIBRATION_DIR}/residuals.parquet",
@@ -39,7 +39,7 @@ rule fig_calibration:
     input:
         residuals=rules.calibrate.output.residuals,
         estimates=rules.calibrate.output.estimates,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig_calibration.py"),
     output:
         figure=f"{CAL_FIGURE}.png",
         vector=[f"{CAL_FIGURE}.{ext}" for ext in FIG["formats"] if ext != "png"],

@@ -2,9 +2,9 @@
 import sys
 from pathlib import Path
 
-import vtdaf
 from vtdaf import workflow_support as ws
 from vtdaf.model.params import ConfigError
+from vtdaf.workflow_imports import script_sources
 
 # Validate before anything else is defined. An unknown key, a value out of range, a duplicate speed or λ
 # stops here with one line naming the key.
@@ -28,32 +28,12 @@ RUN_SPEEDS = ws.run_speeds(config, MODEL)
 SPEEDS = [float(v) for v in config["grid"]["speeds_kmh"]]
 
 
-# A script job reruns when its script changes, not when the vtdaf code it imports does; so the package
-# sources are declared as inputs, layer by layer: a run depends on the model layer, not on the statistics,
-# the inspection desk or the figures.
-_PKG = Path(vtdaf.__file__).parent
-
-
-def _layer(*rooms, skip=()):
-    """Sources of the package's top-level modules and of the named subpackages, less ``skip`` (file names)."""
-    files = [*_PKG.glob("*.py"), *(p for room in rooms for p in (_PKG / room).glob("*.py"))]
-    return sorted(str(p) for p in files if p.name not in ("cli.py", "__main__.py", *skip))
-
-
-# diagnosis.py is read by the diagnosis rules alone (workflow/rules/diagnosis.smk), and daf_wavelengths.py by
-# the rule of the DAF's wavelengths, so that editing them reruns no run; the critical speed is used by the
-# design desk alone, and effective_lambda.py by the commands on a measured record.
-MODEL_SOURCES = _layer("model", skip=("diagnosis.py", "critical_speed.py", "daf_wavelengths.py"))
-TABLE7_SOURCES = [p for p in _layer("model", "inspection")
-                  if Path(p).name in ("params.py", "spectra.py", "irregularity.py", "track_quality.py",
-                                      "management.py", "io.py", "paper.py")]
-# inspection/site.py is read by the site rules alone (workflow/rules/site.smk).
-STUDY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py", "sensitivity.py", "site.py",
-                                                              "daf_wavelengths.py", "effective_lambda.py",
-                                                              "short_waves.py"))
-SENSITIVITY_SOURCES = _layer("model", "stats", "inspection", skip=("diagnosis.py", "site.py", "daf_wavelengths.py",
-                                                                    "effective_lambda.py", "short_waves.py"))
-FIGURE_SOURCES = [*SENSITIVITY_SOURCES, *sorted(str(p) for p in (_PKG / "figures").glob("*.py"))]
+# A script job reruns when its script changes, not when the vtdaf code it imports does; so every rule declares
+# as input the package sources its script can run, read from the sources' import graph (vtdaf.workflow_imports):
+# editing a module reruns the rules whose scripts reach it and no other.
+def sources_of(script):
+    """The vtdaf sources that ``workflow/scripts/<script>`` can run, for a rule's input ``sources``."""
+    return script_sources(Path(workflow.basedir) / "workflow" / "scripts" / script)
 
 
 def name(v, lam, seed):
@@ -153,13 +133,7 @@ def sensitivity_description(wildcards):
 SITE = config["site"]
 SITE_RECORDS = ws.site_records(config)
 SITE_SPEEDS = [float(v) for v in SITE["speeds_kmh"]]
-# the site's stretches also take λ for the DAF (the model's receptances) and the short waves a record lacks
-SITE_SOURCES = [*STUDY_SOURCES, *(str(_PKG / layer / f) for layer, f in (
-    ("inspection", "site.py"), ("inspection", "short_waves.py"), ("inspection", "effective_lambda.py"),
-    ("model", "daf_wavelengths.py"), ("model", "diagnosis.py")))]
 SITE_SHORT_WAVES = SITE["short_waves"]
-# a run job: the model layer and the site module (which imports the records and fits in its other functions)
-SITE_RUN_SOURCES = [*MODEL_SOURCES, str(_PKG / "inspection" / "site.py")]
 SITE_FIGURE = "results/site/{record}/design_daf"
 
 
@@ -231,10 +205,6 @@ CAL = config["calibration"]
 CAL_TARGETS = ws.site_path(CAL["targets"], workflow.basedir)  # validated to exist
 # the measured records the targets' passages run over, if any (inputs of the calibration: a changed record reruns it)
 CAL_RECORDS = ws.calibration_records(CAL_TARGETS)
-# a calibration evaluates the model layer, the statistics and the record readers of the inspection desk
-CALIBRATION_SOURCES = _layer("model", "stats", "inspection", "calibration",
-                             skip=("diagnosis.py", "sensitivity.py", "site.py", "daf_wavelengths.py",
-                                   "effective_lambda.py"))
 CAL_FIGURE = f"{ws.CALIBRATION_DIR}/targets"
 
 
@@ -249,7 +219,6 @@ def calibration_outputs():
 # The validation (workflow/rules/validation.smk): every vehicle x train length x speed of config `validation`.
 VAL = config["validation"]
 VAL_CASES = [(veh, int(c), float(v)) for veh in VAL["vehicles"] for c in VAL["cars"] for v in VAL["speeds_kmh"]]
-VALIDATION_SOURCES = [*MODEL_SOURCES, str(_PKG / "stats" / "field_validation.py"), str(_PKG / "model" / "vehicles.py")]
 VALIDATION_FIGURE = "results/validation/validation"
 
 

@@ -6,7 +6,7 @@ rule daf:
     input:
         peaks=batch_files("runs", SPEEDS),
         reference=reference_input,
-        sources=MODEL_SOURCES,
+        sources=sources_of("daf.py"),
     output:
         tables=batch_files("daf", SPEEDS),
     params:
@@ -22,7 +22,7 @@ rule daf:
 rule fit:
     input:
         dafs=rules.daf.output.tables,
-        sources=STUDY_SOURCES,
+        sources=sources_of("fit.py"),
     output:
         tables=batch_files("fits", SPEEDS),
     params:

@@ -12,12 +12,11 @@ DIAGNOSIS_HISTORIES = [
     for v in diag.diagnosis_speeds(SPEEDS)
     if ws.number_name(diag.DIAGNOSIS_LAM) in {ws.number_name(lam) for lam in config["grid"]["lams"]}
 ]
-DIAGNOSIS_SOURCES = [*MODEL_SOURCES, str(_PKG / "model" / "diagnosis.py")]
 
 
 rule diagnosis:
     input:
-        sources=DIAGNOSIS_SOURCES,
+        sources=sources_of("diagnosis_frequencies.py"),
     output:
         transfer="results/tables/diagnosis_transfer.parquet",
         frequencies="results/tables/diagnosis_frequencies.parquet",
@@ -39,7 +38,7 @@ rule diagnosis_spectra:
     input:
         histories=DIAGNOSIS_HISTORIES,
         transfer=rules.diagnosis.output.transfer,
-        sources=DIAGNOSIS_SOURCES,
+        sources=sources_of("diagnosis_spectra.py"),
     output:
         spectra="results/tables/diagnosis_spectra.parquet",
     params:
@@ -58,7 +57,7 @@ rule fig_diagnosis:
         transfer=rules.diagnosis.output.transfer,
         spectra=rules.diagnosis_spectra.output.spectra,
         frequencies=rules.diagnosis.output.frequencies,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig_diagnosis.py"),
     output:
         figure=report_figure("diagnosis", "Dynamics", "Frequency diagnosis"),
         vector=vector_figures("diagnosis"),
@@ -76,7 +75,7 @@ rule fig_diagnosis:
 # its figure.  The job takes 9.7 s on the paper's track (300 frequencies, AMD EPYC).
 rule daf_wavelengths:
     input:
-        sources=[*DIAGNOSIS_SOURCES, str(_PKG / "model" / "daf_wavelengths.py")],
+        sources=sources_of("daf_wavelengths.py"),
     output:
         table="results/tables/daf_wavelength_weights.parquet",
     params:
@@ -94,7 +93,7 @@ rule daf_wavelengths:
 rule fig_daf_wavelengths:
     input:
         table=rules.daf_wavelengths.output.table,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig_daf_wavelengths.py"),
     output:
         figure=report_figure("daf_wavelengths", "Dynamics", "The DAF's wavelengths"),
         vector=vector_figures("daf_wavelengths"),

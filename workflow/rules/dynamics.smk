@@ -15,7 +15,7 @@
 # Every dynamics job waits for it, and every DAF job for the reference: both first (priority), a few seconds.
 rule model:
     input:
-        sources=MODEL_SOURCES,
+        sources=sources_of("model.py"),
     output:
         model="results/model/prepared.npz",
         time_steps="results/model/time_steps.parquet",
@@ -38,7 +38,7 @@ rule dynamics:
     input:
         profile=rules.irregularity.output.profile,
         model=rules.model.output.model,
-        sources=MODEL_SOURCES,
+        sources=sources_of("dynamics.py"),
     output:
         peaks="results/runs/v{v}_lam{lam}_s{seed}.parquet",
         **({"history": "results/histories/v{v}_lam{lam}_s{seed}.parquet"}
@@ -72,7 +72,7 @@ if config["output"]["histories"] == "needed":
 
 rule reference:
     input:
-        sources=MODEL_SOURCES,
+        sources=sources_of("reference.py"),
     output:
         table="results/reference/quasi_static.parquet",
     params:

@@ -4,7 +4,7 @@
 rule fig02_psd:
     input:
         psd=[f"results/irregularity/psd_{ws.sample_name(lam, FIG['seed'])}.parquet" for lam in config["grid"]["lams"]],
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig02_psd.py"),
     output:
         figure=report_figure("fig02_psd", "Irregularity", "Fig. 2"),
         vector=vector_figures("fig02_psd"),
@@ -20,7 +20,7 @@ rule fig02_psd:
 rule fig03_profiles:
     input:
         profiles=[f"results/irregularity/{ws.sample_name(lam, FIG['seed'])}.parquet" for lam in FIG["profile_lams"]],
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig03_profiles.py"),
     output:
         figure=report_figure("fig03_profiles", "Irregularity", "Fig. 3"),
         vector=vector_figures("fig03_profiles"),
@@ -35,7 +35,7 @@ rule fig04_histories:
     input:
         histories=[fig_run("histories", v) for v in FIG["history_speeds_kmh"]],
         peaks=fig_run("runs", FIG["history_speeds_kmh"][0]),
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig04_histories.py"),
     output:
         figure=report_figure("fig04_histories", "Dynamics", "Fig. 4"),
         vector=vector_figures("fig04_histories"),
@@ -50,7 +50,7 @@ rule fig05_longitudinal:
     input:
         history=fig_run("histories", FIG["longitudinal_speed_kmh"]),
         peaks=fig_run("runs", FIG["longitudinal_speed_kmh"]),
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig05_longitudinal.py"),
     output:
         figure=report_figure("fig05_longitudinal", "Dynamics", "Fig. 5"),
         vector=vector_figures("fig05_longitudinal"),
@@ -66,7 +66,7 @@ rule fig05_longitudinal:
 rule fig06_daf_map:
     input:
         daf=fig_run("daf", FIG["daf_map_speed_kmh"], FIG["daf_map_lam"]),
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig06_daf_map.py"),
     output:
         figure=report_figure("fig06_daf_map", "DAF", "Fig. 6"),
         vector=vector_figures("fig06_daf_map"),
@@ -81,7 +81,7 @@ rule fig07_histogram:
     input:
         daf=fig_run("daf", FIG["daf_map_speed_kmh"], FIG["daf_map_lam"]),
         fit=fig_run("fits", FIG["daf_map_speed_kmh"], FIG["daf_map_lam"]),
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig07_histogram.py"),
     output:
         figure=report_figure("fig07_histogram", "DAF", "Fig. 7"),
         vector=vector_figures("fig07_histogram"),
@@ -96,7 +96,7 @@ rule fig08_09_contours:
     input:
         fits=rules.combine_fits.output.table,
         regression=rules.normalisation.output.regression,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig08_09_contours.py"),
     output:
         figure=report_figure("fig{n}_{which}_contours", "Parameter grid", "Fig. {n}", "fig08_09_contours"),
         vector=vector_figures("fig{n}_{which}_contours"),
@@ -114,7 +114,7 @@ rule fig10_parameters_speed:
     input:
         fits=rules.combine_fits.output.table,
         scatter=rules.scatter.output.table,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig10_parameters_speed.py"),
     output:
         figure=report_figure("fig10_parameters_speed", "Normalisation", "Fig. 10"),
         vector=vector_figures("fig10_parameters_speed"),
@@ -129,7 +129,7 @@ rule fig11_indices_speed:
     input:
         indices=rules.normalisation.output.indices,
         coefficients=rules.normalisation.output.coefficients,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig11_indices_speed.py"),
     output:
         figure=report_figure("fig11_indices_speed", "Normalisation", "Fig. 11"),
         vector=vector_figures("fig11_indices_speed"),
@@ -146,7 +146,7 @@ rule fig12_lambda:
         indices=rules.normalisation.output.indices,
         coefficients=rules.normalisation.output.coefficients,
         scatter=rules.scatter.output.table,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig12_lambda.py"),
     output:
         figure=report_figure("fig12_lambda", "Normalisation", "Fig. 12"),
         vector=vector_figures("fig12_lambda"),
@@ -160,7 +160,7 @@ rule fig12_lambda:
 rule fig13_cdfs:
     input:
         coefficients=rules.normalisation.output.coefficients,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig13_cdfs.py"),
     output:
         figure=report_figure("fig13_cdfs", "Predictor", "Fig. 13"),
         vector=vector_figures("fig13_cdfs"),
@@ -176,7 +176,7 @@ rule fig13_cdfs:
 rule design_vs_empirical:
     input:
         coefficients=rules.normalisation.output.coefficients,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("design_vs_empirical.py"),
     output:
         figure=report_figure("design_vs_empirical", "Predictor", "Design DAF vs empirical factors"),
         vector=vector_figures("design_vs_empirical"),
@@ -210,7 +210,7 @@ FIGURES = [f for stem in FIGURE_STEMS for f in figure_files(stem)]
 rule fig_surface_speed:
     input:
         cells=rules.surface_fidelity.output.cells,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig_surface_speed.py"),
     output:
         figure=report_figure("surface_speed", "Paper comparison", "mu(v), beta(v) against Eqs. 23-24"),
         vector=vector_figures("surface_speed"),

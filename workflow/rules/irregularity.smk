@@ -3,7 +3,7 @@
 
 rule irregularity:
     input:
-        sources=MODEL_SOURCES,
+        sources=sources_of("irregularity.py"),
     output:
         profile="results/irregularity/lam{lam}_s{seed}.parquet",
         psd="results/irregularity/psd_lam{lam}_s{seed}.parquet",

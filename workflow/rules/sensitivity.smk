@@ -4,7 +4,7 @@
 # quasi-static solve, so no separate rule); then one tidy table, a summary against the paper, a figure.
 rule sensitivity_run:
     input:
-        sources=SENSITIVITY_SOURCES,
+        sources=sources_of("sensitivity_run.py"),
     output:
         table="results/sensitivity/{variant}/lam{lam}_s{seed}.parquet",
     params:
@@ -27,7 +27,7 @@ rule sensitivity_run:
 rule sensitivity_combine:
     input:
         tables=SENS_FILES,
-        sources=SENSITIVITY_SOURCES,
+        sources=sources_of("sensitivity_combine.py"),
     output:
         table="results/sensitivity/sensitivity.parquet",
         summary="results/sensitivity/summary.parquet",
@@ -43,7 +43,7 @@ rule sensitivity_combine:
 rule sensitivity_figure:
     input:
         summary=rules.sensitivity_combine.output.summary,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("sensitivity_figure.py"),
     output:
         figure=report("results/figures/sensitivity.png", category="Sensitivity",
                       labels={"figure": "sensitivity"}),

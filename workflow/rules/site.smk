@@ -20,7 +20,7 @@ checkpoint site_stretches:
     input:
         record=site_record_file,
         short_record=site_short_record_file,
-        sources=SITE_SOURCES,
+        sources=sources_of("site_stretches.py"),
     output:
         stretches="results/site/{record}/stretches.parquet",
         profiles="results/site/{record}/profiles.parquet",
@@ -50,7 +50,7 @@ rule site_reference:
         profiles=rules.site_stretches.output.profiles,
         stretches=rules.site_stretches.output.stretches,
         model=rules.model.output.model,
-        sources=SITE_RUN_SOURCES,
+        sources=sources_of("site_dynamics.py"),
     output:
         peaks="results/site/{record}/reference/{profile}.parquet",
     params:
@@ -75,7 +75,7 @@ rule site_dynamics:
         stretches=rules.site_stretches.output.stretches,
         model=rules.model.output.model,
         reference=site_reference_input,
-        sources=SITE_RUN_SOURCES,
+        sources=sources_of("site_dynamics.py"),
     output:
         peaks="results/site/{record}/runs/{profile}_v{v}.parquet",
         daf="results/site/{record}/daf/{profile}_v{v}.parquet",
@@ -97,7 +97,7 @@ rule site_dynamics:
 rule site_fit:
     input:
         dafs=site_daf_files,
-        sources=SITE_SOURCES,
+        sources=sources_of("site_fit.py"),
     output:
         table="results/site/{record}/fits.parquet",
     log:
@@ -116,7 +116,7 @@ rule site_summary:
         effective=rules.site_stretches.output.effective,
         fits=rules.site_fit.output.table,
         coefficients=site_coefficients_input,
-        sources=SITE_SOURCES,
+        sources=sources_of("site_summary.py"),
     output:
         table="results/site/{record}/summary.parquet",
         csv="results/site/{record}/summary.csv",
@@ -136,7 +136,7 @@ rule fig_site:
     input:
         summary=rules.site_summary.output.table,
         stretches=rules.site_stretches.output.stretches,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig_site.py"),
     output:
         figure=f"{SITE_FIGURE}.png",
         vector=site_vector_figures(),

@@ -6,7 +6,7 @@
 rule combine_fits:
     input:
         fits=scenario_files("results/fits/{name}.parquet"),
-        sources=STUDY_SOURCES,
+        sources=sources_of("combine_fits.py"),
     output:
         table="results/tables/fits.parquet",
     log:
@@ -23,7 +23,7 @@ rule scatter:
     input:
         dafs=scenario_files("results/daf/{name}.parquet"),
         fits=rules.combine_fits.output.table,
-        sources=STUDY_SOURCES,
+        sources=sources_of("scatter.py"),
     output:
         table="results/tables/scatter.parquet",
     params:
@@ -45,7 +45,7 @@ rule scatter:
 rule normalisation:
     input:
         fits=rules.combine_fits.output.table,
-        sources=STUDY_SOURCES,
+        sources=sources_of("normalisation.py"),
     output:
         indices="results/tables/normalisation_indices.parquet",
         regression="results/tables/regression.parquet",
@@ -61,7 +61,7 @@ rule residuals:
     input:
         fits=rules.combine_fits.output.table,
         coefficients=rules.normalisation.output.coefficients,
-        sources=STUDY_SOURCES,
+        sources=sources_of("residuals.py"),
     output:
         table="results/tables/table8_residuals.parquet",
     log:
@@ -76,7 +76,7 @@ rule predictions:
         fits=rules.combine_fits.output.table,
         coefficients=rules.normalisation.output.coefficients,
         dafs=scenario_files("results/daf/{name}.parquet"),
-        sources=STUDY_SOURCES,
+        sources=sources_of("predictions.py"),
     output:
         table="results/tables/table9_predictions.parquet",
     log:
@@ -89,7 +89,7 @@ rule predictions:
 rule conditional:
     input:
         coefficients=rules.normalisation.output.coefficients,
-        sources=STUDY_SOURCES,
+        sources=sources_of("conditional.py"),
     output:
         table="results/tables/fig13_conditional.parquet",
     params:
@@ -105,7 +105,7 @@ rule influence_length:
     input:
         history=fig_run("histories", FIG["daf_map_speed_kmh"]),
         peaks=fig_run("runs", FIG["daf_map_speed_kmh"]),
-        sources=MODEL_SOURCES,
+        sources=sources_of("influence_length.py"),
     output:
         table="results/tables/influence_length.parquet",
     log:
@@ -117,7 +117,7 @@ rule influence_length:
 
 rule table7:
     input:
-        sources=TABLE7_SOURCES,
+        sources=sources_of("table7.py"),
     params:
         config_hash=CONFIG_HASH,  # a reading of the spectrum (an overlay) changes the samples
     output:
@@ -134,7 +134,7 @@ rule table7:
 rule surface_fidelity:
     input:
         fits=rules.combine_fits.output.table,
-        sources=STUDY_SOURCES,
+        sources=sources_of("surface_fidelity.py"),
     output:
         cells="results/tables/surface_cells.parquet",
         summary="results/tables/surface_summary.parquet",
@@ -156,7 +156,7 @@ rule paper_comparison:
         influence=rules.influence_length.output.table,
         surface_cells=rules.surface_fidelity.output.cells,
         surface_summary=rules.surface_fidelity.output.summary,
-        sources=STUDY_SOURCES,
+        sources=sources_of("paper_comparison.py"),
     output:
         table="results/tables/paper_comparison.parquet",
         csv=report(

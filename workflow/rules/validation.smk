@@ -16,7 +16,7 @@ wildcard_constraints:
 # (λ, seed) run with the histories of the sampled fasteners, which the instrument's filter reads.
 rule validation_case:
     input:
-        sources=VALIDATION_SOURCES,
+        sources=sources_of("validation_case.py"),
     output:
         peaks="results/validation/cases/{vehicle}/c{cars}_v{v}_peaks.parquet",
         stats="results/validation/cases/{vehicle}/c{cars}_v{v}.parquet",
@@ -38,7 +38,7 @@ rule validation_case:
 rule validation_table:
     input:
         stats=validation_case_files(),
-        sources=VALIDATION_SOURCES,
+        sources=sources_of("validation_table.py"),
     output:
         table="results/validation/validation.parquet",
         csv="results/validation/validation.csv",
@@ -56,7 +56,7 @@ rule validation_table:
 rule fig_validation:
     input:
         table=rules.validation_table.output.table,
-        sources=FIGURE_SOURCES,
+        sources=sources_of("fig_validation.py"),
     output:
         figure=f"{VALIDATION_FIGURE}.png",
         vector=[f"{VALIDATION_FIGURE}.{ext}" for ext in FIG["formats"] if ext != "png"],
