@@ -22,6 +22,7 @@ ALLOWED = {
     "cli": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures"},
     "__main__": {"cli"},
     "workflow_support": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures"},
+    "workflow_imports": set(),
 }
 
 
