@@ -21,9 +21,9 @@ include: "workflow/rules/common.smk"
 
 # File names take the canonical spelling of scenario_id only, so v400 and v400.0 never name two files.
 wildcard_constraints:
-    v=ws.WILDCARD_PATTERNS["v"],
-    lam=ws.WILDCARD_PATTERNS["lam"],
-    seed=ws.WILDCARD_PATTERNS["seed"],
+    v=naming.WILDCARD_PATTERNS["v"],
+    lam=naming.WILDCARD_PATTERNS["lam"],
+    seed=naming.WILDCARD_PATTERNS["seed"],
 
 
 include: "workflow/rules/irregularity.smk"

@@ -38,6 +38,7 @@ from vtdaf.model.config import load_config
 from vtdaf.model.scenario import peaks_table
 from vtdaf.model.simulate import build_model, run_dynamic, run_quasi_static_track
 from vtdaf.stats.extremes import fit_gumbel_lsq
+from vtdaf.model import naming
 
 LAMS = (0.0, 0.1, 0.25, 0.5, 0.6, 0.632, 0.7, 0.75, 0.8, 0.9, 0.95, 0.99)
 V_KMH = 5.0
@@ -45,10 +46,10 @@ V_KMH = 5.0
 
 def explicit_wall_from_log(results: Path, lam: float) -> float | None:
     """The 5 km/h run's wall time [s] in the workflow's dynamics log of this lambda, if it is there."""
-    log = results.parent / "logs" / "dynamics" / f"lam{ws.number_name(lam)}_s0.log"
+    log = results.parent / "logs" / "dynamics" / f"lam{naming.number_name(lam)}_s0.log"
     if not log.exists():
         return None
-    m = re.search(rf"{re.escape(ws.scenario_id(V_KMH, lam, 0))}: ([0-9.]+) s", log.read_text())
+    m = re.search(rf"{re.escape(naming.scenario_id(V_KMH, lam, 0))}: ([0-9.]+) s", log.read_text())
     return float(m.group(1)) if m else None
 
 
@@ -70,8 +71,8 @@ def compare(results: Path, method: str, order: int, dt_s: float | None) -> None:
     worst = {"daf": 0.0, "mu": 0.0, "beta": 0.0}
     walls = []
     for lam in LAMS:
-        name = ws.scenario_id(V_KMH, lam, 0)
-        profile = io.read_table(results / "irregularity" / f"lam{ws.number_name(lam)}_s0.parquet",
+        name = naming.scenario_id(V_KMH, lam, 0)
+        profile = io.read_table(results / "irregularity" / f"lam{naming.number_name(lam)}_s0.parquet",
                                 tables.IRREGULARITY_PROFILE)
         ref_daf = io.read_table(results / "daf" / f"{name}.parquet", tables.DAF)
         t0 = time.perf_counter()
@@ -114,14 +115,14 @@ def compare(results: Path, method: str, order: int, dt_s: float | None) -> None:
 def rerun_explicit(results: Path, lam: float) -> None:
     cfg = load_config()
     model = build_model(cfg)
-    profile = io.read_table(results / "irregularity" / f"lam{ws.number_name(lam)}_s0.parquet",
+    profile = io.read_table(results / "irregularity" / f"lam{naming.number_name(lam)}_s0.parquet",
                             tables.IRREGULARITY_PROFILE)
     eta = profile["eta_m"].to_numpy()
     run_dynamic(model, V_KMH, eta, cfg.irregularity.dx_m, run_length_m=1.0, method="explicit")  # JIT / cache load
     t0 = time.perf_counter()
     run = run_dynamic(model, V_KMH, eta, cfg.irregularity.dx_m, method="explicit")
     wall = time.perf_counter() - t0
-    stored = io.read_table(results / "runs" / f"{ws.scenario_id(V_KMH, lam, 0)}.parquet", tables.PEAKS)
+    stored = io.read_table(results / "runs" / f"{naming.scenario_id(V_KMH, lam, 0)}.parquet", tables.PEAKS)
     same = (np.array_equal(stored["peak_front_Pa"].to_numpy(), run.peak_front_Pa)
             and np.array_equal(stored["peak_rear_Pa"].to_numpy(), run.peak_rear_Pa))
     print(f"explicit rerun, lambda {lam:g}: {run.n_steps} steps, {wall:.1f} s ({run.wall_s / run.n_steps * 1e6:.1f} "

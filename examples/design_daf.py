@@ -18,6 +18,7 @@ About 2 s (computing the λ of the management value takes one of them).
 
 from pathlib import Path
 
+from vtdaf import tables
 from vtdaf.inspection.design import design_daf, load_coefficients
 from vtdaf.inspection.management import lambda_of_management_value
 from vtdaf.model.critical_speed import track_critical_speed
@@ -37,7 +38,7 @@ def main() -> None:
     print(f"track critical speed: {critical.kmh:.0f} km/h ({critical.governing} level)")
 
     # A line maintained so that the mid-chord offset on a 10 m chord stays within 4 mm: its λ first.
-    mgmt = lambda_of_management_value("mco10", 4.0, cfg, REPO / "results/tables/table7_management.parquet")
+    mgmt = lambda_of_management_value("mco10", 4.0, cfg, tables.TABLE7_MANAGEMENT.under(REPO / tables.RESULTS))
     print(f"management value: {mgmt.describe()}")
 
     cases = [

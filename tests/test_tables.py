@@ -80,22 +80,34 @@ def _string_literals(path: Path) -> list[str]:
     return [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant) and isinstance(n.value, str)]
 
 
-def test_no_kind_and_no_results_path_is_typed_outside_the_contract():
-    """A table kind appears as a string only in vtdaf.tables (the tests that check a message may quote it),
-    and no Parquet path of the contract is typed in the code, the rules or the command line."""
-    kinds = set(TABLES)
+def test_no_table_is_written_or_read_by_a_kind_string():
+    """Every writer and reader names the table by its declaration (``io.write_table(df, path, tables.DAF)``):
+    no call passes a ``kind=`` or ``units=`` of its own."""
+    found = []
+    for p in CODE:
+        try:
+            tree = ast.parse(p.read_text())
+        except SyntaxError:  # a Snakemake file
+            found += [(str(p.relative_to(ROOT)), m) for m in re.findall(r"(?:read|write)_(?:table|columns)\([^)]*kind=", p.read_text())]
+            continue
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", "")) in (
+                    "read_table", "read_columns", "write_table", "write_columns"):
+                found += [(str(p.relative_to(ROOT)), node.lineno, k.arg) for k in node.keywords
+                          if k.arg in ("kind", "units")]
+    assert found == []
+
+
+def test_no_results_path_of_the_contract_is_typed_outside_it():
+    """No place of the contract is typed as a string in the code, the rules or the command line (a test may
+    type the path it checks)."""
     paths = {t.path for t in TABLES.values() if t.path}
     found = []
     for p in CODE:
-        for s in _string_literals(p):
-            if p.relative_to(ROOT).parts[0] == "tests":  # a test may type the path or the kind it checks
-                continue
-            if s in kinds - {"grid", "fit", "daf", "history", "reference", "passage",
-                                                          "peaks", "scatter", "validation", "sensitivity",
-                                                          "regression"}:
-                found.append((str(p.relative_to(ROOT)), s))
-            if any(s.endswith(path) and "{" not in path for path in paths):
-                found.append((str(p.relative_to(ROOT)), s))
+        if p.relative_to(ROOT).parts[0] == "tests":
+            continue
+        found += [(str(p.relative_to(ROOT)), s) for s in _string_literals(p)
+                  if any(s.endswith(path) and "{" not in path for path in paths)]
     assert found == []
 
 

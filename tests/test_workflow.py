@@ -12,6 +12,7 @@ import yaml
 from vtdaf import workflow_support as ws
 from vtdaf.io import read_metadata, read_units
 from vtdaf.model.params import SPEC
+from vtdaf.model import naming
 
 from workflow_helpers import SMALL, SNAKEMAKE, snakemake, time_limit
 
@@ -131,12 +132,12 @@ def test_bad_config_stops_with_one_line_naming_the_key(tmp_path, override, key):
 
 def test_wildcards_accept_only_canonical_names():
     for v, lam in ((400, 0.632), (400.0, 0.0), (7.5, 0.99)):
-        assert re.fullmatch(ws.WILDCARD_PATTERNS["v"], ws.number_name(v))
-        assert re.fullmatch(ws.WILDCARD_PATTERNS["lam"], ws.number_name(lam))
+        assert re.fullmatch(naming.WILDCARD_PATTERNS["v"], naming.number_name(v))
+        assert re.fullmatch(naming.WILDCARD_PATTERNS["lam"], naming.number_name(lam))
     for bad in ("400.0", "0400", "4e2"):
-        assert not re.fullmatch(ws.WILDCARD_PATTERNS["v"], bad)
+        assert not re.fullmatch(naming.WILDCARD_PATTERNS["v"], bad)
     for bad in ("0.6320", "0.", "1"):
-        assert not re.fullmatch(ws.WILDCARD_PATTERNS["lam"], bad)
+        assert not re.fullmatch(naming.WILDCARD_PATTERNS["lam"], bad)
 
 
 # --- the small real run -------------------------------------------------------------------------------

@@ -22,11 +22,10 @@ from typing import Any
 
 import yaml
 
-# The grid's names, re-exported for the Snakefile and the scripts (ws.scenario_id, ws.WILDCARD_PATTERNS, ...).
-from vtdaf.model.naming import (WILDCARD_PATTERNS, check_scenario, monitored_fasteners, number_name,  # noqa: F401
-                                sample_name, scenario_id)
-from vtdaf.model.params import SPEC, ConfigError, ModelConfig, Param, from_dict
+from vtdaf import tables
 from vtdaf.model.config import WORKFLOW_SECTIONS
+from vtdaf.model.naming import WILDCARD_PATTERNS, check_scenario, number_name, scenario_id
+from vtdaf.model.params import SPEC, ConfigError, ModelConfig, Param, from_dict
 from vtdaf.model.vehicles import DEFAULT_VEHICLE, VEHICLE_KEYS
 
 # --- file names of the scenario grid: vtdaf.model.naming (light, no numba) ------------------------------
@@ -203,7 +202,6 @@ def _check_file_names(key: str, values, pattern: str) -> None:
 #: ``site.coefficients`` values that name no file.
 SITE_COEFFICIENTS = ("fitted", "paper")
 #: Where the workflow's own fit of the predictor lands (rule normalisation), for ``site.coefficients: fitted``.
-FITTED_COEFFICIENTS = "results/tables/predictor_coefficients.parquet"
 
 
 def site_path(path: str, basedir: str | Path | None = None) -> str | None:
@@ -276,7 +274,7 @@ def validate_site(config: dict, schema: dict, basedir: str | Path | None = None)
 #: Where the calibration target writes (rule calibrate, fig_calibration) and the calibrated grid's working
 #: directory (rule calibrated_grid: the workflow run again there, under the overlay; its tables land in
 #: ``CALIBRATION_DIR/grid/results/``).
-CALIBRATION_DIR = "results/calibration"
+CALIBRATION_DIR = f"{tables.RESULTS}/{tables.CALIBRATION_RESIDUALS.folder}"
 CALIBRATED_GRID_DIR = f"{CALIBRATION_DIR}/grid"
 
 
@@ -406,9 +404,6 @@ def calibration_tables(result, targets: list, base_values: dict, targets_path: s
                      "value": float(r["value"]), "sd": float(r["sd"]), "model": float(r["model"]),
                      "model_uncalibrated": float(r["model_uncalibrated"]), "residual_sd": float(r["residual_sd"])})
     residuals = pd.DataFrame(rows).astype({"profile": "string"})
-    residual_units = {"row": "-", "target": "-", "quantity": "-", "unit": "-", "speed_kmh": "km/h", "lam": "-",
-                      "profile": "-", "from_m": "m", "position_m": "m", "value": "varies", "sd": "varies",
-                      "model": "varies", "model_uncalibrated": "varies", "residual_sd": "-"}
     keys = [f.key for f in result.free]
     nan = float("nan")
     est = []
@@ -423,11 +418,8 @@ def calibration_tables(result, targets: list, base_values: dict, targets_path: s
         row.update({f"corr_{g}": result.correlation[k][g] for g in keys})
         est.append({c: (float(v) if isinstance(v, (int, float)) else v) for c, v in row.items()})
     estimates = pd.DataFrame(est)
-    estimate_units = {"key": "-", "unit": "-", "estimate": "varies", "se": "varies", "se_seeds": "varies",
-                      "se_total": "varies", "se_seed_sets": "varies", "low": "varies", "high": "varies",
-                      "start": "varies", "uncalibrated": "varies", "searched": "-",
-                      **{f"corr_{g}": "-" for g in keys}}
-    return residuals, residual_units, estimates, estimate_units
+    return (residuals, tables.CALIBRATION_RESIDUALS.units_for(residuals.columns), estimates,
+            tables.CALIBRATION_ESTIMATES.units_for(estimates.columns))
 
 
 def calibration_metadata(result, cal: dict, targets_hash: str, calibrated_hash: str) -> dict:
@@ -497,11 +489,6 @@ def scenario_meta(v_kmh: float | None = None, lam: float | None = None, seed: in
 
 
 # --- stage adapters ------------------------------------------------------------------------------------
-
-PROFILE_UNITS = {"lam": "-", "seed": "-", "x_m": "m", "eta_m": "m"}
-PSD_UNITS = {"lam": "-", "seed": "-", "f_per_m": "1/m", "target_psd_m2_m": "m^2/(1/m)",
-             "sample_psd_m2_m": "m^2/(1/m)"}
-REFERENCE_UNITS = {"fastener": "-", "x_m": "m", "peak_front_Pa": "Pa", "peak_rear_Pa": "Pa"}
 
 
 def irregularity_tables(cfg: ModelConfig, lam: float, seed: int):

@@ -2,6 +2,7 @@
 import sys
 from pathlib import Path
 
+from vtdaf import tables
 from vtdaf import workflow_support as ws
 from vtdaf.model.params import ConfigError
 from vtdaf.workflow_imports import script_sources
@@ -20,9 +21,9 @@ FIG = config["figures"]
 # The samples whose runs keep their monitored histories (output.histories = needed; workflow/rules/dynamics.smk):
 # the figure sample and the diagnosis sample.
 # the diagnosis sample, from vtdaf.model.naming (light: the diagnosis itself loads numba, scipy and pandas)
-from vtdaf.model import naming as diag
+from vtdaf.model import naming
 
-HISTORY_SAMPLES = ws.history_samples(config, also=[(diag.DIAGNOSIS_LAM, diag.DIAGNOSIS_SEED)])
+HISTORY_SAMPLES = ws.history_samples(config, also=[(naming.DIAGNOSIS_LAM, naming.DIAGNOSIS_SEED)])
 # Speeds run over each irregularity sample: the grid's, and the reference speed when sigma_0 is a run.
 RUN_SPEEDS = ws.run_speeds(config, MODEL)
 SPEEDS = [float(v) for v in config["grid"]["speeds_kmh"]]
@@ -37,13 +38,14 @@ def sources_of(script):
 
 
 def name(v, lam, seed):
-    return ws.scenario_id(v, lam, seed)
+    return naming.scenario_id(v, lam, seed)
 
 
-def batch_files(stage, speeds=None):
-    """The per-scenario files of one stage for every speed of one (λ, seed) batch: a daf or fit job takes all
-    speeds of one irregularity sample (seconds of work a job, so that the imports are paid once a sample)."""
-    return [f"results/{stage}/v{ws.number_name(v)}_lam{{lam}}_s{{seed}}.parquet" for v in (speeds or RUN_SPEEDS)]
+def batch_files(table, speeds=None):
+    """The per-scenario files of one table (vtdaf.tables) for every speed of one (λ, seed) batch: a daf or fit
+    job takes all speeds of one irregularity sample (seconds of work a job, so that the imports are paid once a
+    sample)."""
+    return [table.under(v=naming.number_name(v)) for v in (speeds or RUN_SPEEDS)]
 
 
 def scenario_files(pattern):
@@ -55,15 +57,15 @@ def reference_input(wildcards):
     """σ0 of Eq. 11: the one quasi-static table, or the reference-speed run of the same λ and seed (the
     grid's own run when that speed is on the grid)."""
     if MODEL.daf.reference == "quasi_static":
-        return "results/reference/quasi_static.parquet"
+        return tables.REFERENCE.under()
     return "results/runs/{}.parquet".format(name(MODEL.daf.reference_speed_kmh, float(wildcards.lam),
                                                  int(wildcards.seed)))
 
 
-def fig_run(kind, v, lam=None):
-    """A run's table of the figure seed, e.g. fig_run('histories', 400)."""
+def fig_run(table, v, lam=None):
+    """A run's table (vtdaf.tables) of the figure seed, e.g. fig_run(tables.HISTORY, 400)."""
     lam = FIG["history_lam"] if lam is None else lam
-    return f"results/{kind}/{name(v, lam, FIG['seed'])}.parquet"
+    return table.under(v=naming.number_name(v), lam=naming.number_name(lam), seed=int(FIG["seed"]))
 
 
 def report_figure(stem, category, label, caption=None):
@@ -86,17 +88,17 @@ def figure_files(stem):
 def all_outputs():
     return [
         *FIGURES,
-        "results/tables/paper_comparison.parquet",
+        tables.PAPER_COMPARISON.under(),
         "results/tables/paper_comparison.csv",
-        "results/tables/table8_residuals.parquet",
-        "results/tables/table9_predictions.parquet",
-        "results/tables/fig13_conditional.parquet",
-        "results/tables/table7_management.parquet",
-        "results/tables/diagnosis_transfer.parquet",
-        "results/tables/diagnosis_spectra.parquet",
-        "results/tables/diagnosis_frequencies.parquet",
+        tables.TABLE8_RESIDUALS.under(),
+        tables.TABLE9_PREDICTIONS.under(),
+        tables.FIG13_CONDITIONAL.under(),
+        tables.TABLE7_MANAGEMENT.under(),
+        tables.DIAGNOSIS_TRANSFER.under(),
+        tables.DIAGNOSIS_SPECTRA.under(),
+        tables.DIAGNOSIS_FREQUENCIES.under(),
         *figure_files("diagnosis"),
-        "results/tables/daf_wavelength_weights.parquet",
+        tables.DAF_WAVELENGTH_WEIGHTS.under(),
         *figure_files("daf_wavelengths"),
     ]
 
@@ -112,7 +114,7 @@ try:
 except ConfigError as exc:
     sys.exit(f"vtdaf config error: {exc}")
 SENS_JOBS = {name: sens.design_jobs(sens.variant_design(SENS, name)) for name in SENS_MODELS}
-SENS_FILES = [f"results/sensitivity/{name}/{ws.sample_name(lam, seed)}.parquet"
+SENS_FILES = [f"results/sensitivity/{name}/{naming.sample_name(lam, seed)}.parquet"
               for name, jobs in SENS_JOBS.items() for lam, seed, _ in jobs]
 
 
@@ -162,14 +164,14 @@ def site_profile_names(record):
 
 def site_daf_files(wildcards):
     """The DAF samples of every (profile run, speed) of a record, run by run."""
-    return [f"results/site/{wildcards.record}/daf/{name}_v{ws.number_name(v)}.parquet"
+    return [f"results/site/{wildcards.record}/daf/{name}_v{naming.number_name(v)}.parquet"
             for name in site_profile_names(wildcards.record) for v in SITE_SPEEDS]
 
 
 def site_reference_input(wildcards):
     """σ0 of a profile run: the grid's one quasi-static table, or the reference-speed run over the same profile."""
     if MODEL.daf.reference == "quasi_static":
-        return "results/reference/quasi_static.parquet"
+        return tables.REFERENCE.under()
     return f"results/site/{wildcards.record}/reference/{wildcards.profile}.parquet"
 
 
@@ -186,7 +188,7 @@ def site_coefficients_input(wildcards):
     coef = SITE["coefficients"]
     if coef == "paper":
         return []
-    return [ws.FITTED_COEFFICIENTS if coef == "fitted" else ws.site_path(coef, workflow.basedir)]
+    return [tables.PREDICTOR_COEFFICIENTS.under() if coef == "fitted" else ws.site_path(coef, workflow.basedir)]
 
 
 def site_vector_figures():
@@ -225,4 +227,4 @@ VALIDATION_FIGURE = "results/validation/validation"
 
 def validation_case_files(suffix=""):
     """The case tables of the validation (``suffix`` "_peaks": their per-fastener sources)."""
-    return [f"results/validation/cases/{veh}/c{c}_v{ws.number_name(v)}{suffix}.parquet" for veh, c, v in VAL_CASES]
+    return [f"results/validation/cases/{veh}/c{c}_v{naming.number_name(v)}{suffix}.parquet" for veh, c, v in VAL_CASES]

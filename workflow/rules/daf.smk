@@ -4,11 +4,11 @@
 
 rule daf:
     input:
-        peaks=batch_files("runs", SPEEDS),
+        peaks=batch_files(tables.PEAKS, SPEEDS),
         reference=reference_input,
         sources=sources_of("daf.py"),
     output:
-        tables=batch_files("daf", SPEEDS),
+        tables=batch_files(tables.DAF, SPEEDS),
     params:
         config_hash=CONFIG_HASH,
         speeds=SPEEDS,
@@ -24,7 +24,7 @@ rule fit:
         dafs=rules.daf.output.tables,
         sources=sources_of("fit.py"),
     output:
-        tables=batch_files("fits", SPEEDS),
+        tables=batch_files(tables.FIT, SPEEDS),
     params:
         config_hash=CONFIG_HASH,
         speeds=SPEEDS,

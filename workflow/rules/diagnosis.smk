@@ -6,11 +6,11 @@
 # solves, numba's kernels imported with it), the spectra (scipy.signal and the history tables) and the
 # figure (matplotlib).  On the paper's grid they peak at 265, 270 and 218 MB; one job making all of it took
 # 400 MB, and one making the three tables 291 MB (2026-12-15).
-DIAGNOSIS_SPEEDS = diag.diagnosis_speeds(SPEEDS) or list(diag.DIAGNOSIS_SPEEDS_KMH)
+DIAGNOSIS_SPEEDS = naming.diagnosis_speeds(SPEEDS) or list(naming.DIAGNOSIS_SPEEDS_KMH)
 DIAGNOSIS_HISTORIES = [
-    f"results/histories/{name(v, diag.DIAGNOSIS_LAM, diag.DIAGNOSIS_SEED)}.parquet"
-    for v in diag.diagnosis_speeds(SPEEDS)
-    if ws.number_name(diag.DIAGNOSIS_LAM) in {ws.number_name(lam) for lam in config["grid"]["lams"]}
+    f"results/histories/{name(v, naming.DIAGNOSIS_LAM, naming.DIAGNOSIS_SEED)}.parquet"
+    for v in naming.diagnosis_speeds(SPEEDS)
+    if naming.number_name(naming.DIAGNOSIS_LAM) in {naming.number_name(lam) for lam in config["grid"]["lams"]}
 ]
 
 
@@ -18,8 +18,8 @@ rule diagnosis:
     input:
         sources=sources_of("diagnosis_frequencies.py"),
     output:
-        transfer="results/tables/diagnosis_transfer.parquet",
-        frequencies="results/tables/diagnosis_frequencies.parquet",
+        transfer=tables.DIAGNOSIS_TRANSFER.under(),
+        frequencies=tables.DIAGNOSIS_FREQUENCIES.under(),
     params:
         config_hash=CONFIG_HASH,
         speeds=DIAGNOSIS_SPEEDS,
@@ -40,7 +40,7 @@ rule diagnosis_spectra:
         transfer=rules.diagnosis.output.transfer,
         sources=sources_of("diagnosis_spectra.py"),
     output:
-        spectra="results/tables/diagnosis_spectra.parquet",
+        spectra=tables.DIAGNOSIS_SPECTRA.under(),
     params:
         config_hash=CONFIG_HASH,
     log:
@@ -77,7 +77,7 @@ rule daf_wavelengths:
     input:
         sources=sources_of("daf_wavelengths.py"),
     output:
-        table="results/tables/daf_wavelength_weights.parquet",
+        table=tables.DAF_WAVELENGTH_WEIGHTS.under(),
     params:
         config_hash=CONFIG_HASH,
         speeds=SPEEDS,

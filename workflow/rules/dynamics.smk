@@ -18,7 +18,7 @@ rule model:
         sources=sources_of("model.py"),
     output:
         model="results/model/prepared.npz",
-        time_steps="results/model/time_steps.parquet",
+        time_steps=tables.TIME_STEPS.under(),
     params:
         config_hash=CONFIG_HASH,
         speeds=RUN_SPEEDS,
@@ -40,8 +40,8 @@ rule dynamics:
         model=rules.model.output.model,
         sources=sources_of("dynamics.py"),
     output:
-        peaks="results/runs/v{v}_lam{lam}_s{seed}.parquet",
-        **({"history": "results/histories/v{v}_lam{lam}_s{seed}.parquet"}
+        peaks=tables.PEAKS.under(),
+        **({"history": tables.HISTORY.under()}
            if config["output"]["histories"] == "all" else {}),
     params:
         config_hash=CONFIG_HASH,
@@ -61,8 +61,8 @@ if config["output"]["histories"] == "needed":
     # The same run, with its histories, for the samples whose histories are read.
     use rule dynamics as dynamics_monitored with:
         output:
-            peaks="results/runs/v{v}_lam{lam}_s{seed}.parquet",
-            history="results/histories/v{v}_lam{lam}_s{seed}.parquet",
+            peaks=tables.PEAKS.under(),
+            history=tables.HISTORY.under(),
         wildcard_constraints:
             lam=HISTORY_SAMPLES["lam"],
             seed=HISTORY_SAMPLES["seed"],
@@ -74,7 +74,7 @@ rule reference:
     input:
         sources=sources_of("reference.py"),
     output:
-        table="results/reference/quasi_static.parquet",
+        table=tables.REFERENCE.under(),
     params:
         config_hash=CONFIG_HASH,
     priority: 50

@@ -3,7 +3,7 @@
 
 rule fig02_psd:
     input:
-        psd=[f"results/irregularity/psd_{ws.sample_name(lam, FIG['seed'])}.parquet" for lam in config["grid"]["lams"]],
+        psd=[f"results/irregularity/psd_{naming.sample_name(lam, FIG['seed'])}.parquet" for lam in config["grid"]["lams"]],
         sources=sources_of("fig02_psd.py"),
     output:
         figure=report_figure("fig02_psd", "Irregularity", "Fig. 2"),
@@ -19,7 +19,7 @@ rule fig02_psd:
 
 rule fig03_profiles:
     input:
-        profiles=[f"results/irregularity/{ws.sample_name(lam, FIG['seed'])}.parquet" for lam in FIG["profile_lams"]],
+        profiles=[f"results/irregularity/{naming.sample_name(lam, FIG['seed'])}.parquet" for lam in FIG["profile_lams"]],
         sources=sources_of("fig03_profiles.py"),
     output:
         figure=report_figure("fig03_profiles", "Irregularity", "Fig. 3"),
@@ -33,8 +33,8 @@ rule fig03_profiles:
 
 rule fig04_histories:
     input:
-        histories=[fig_run("histories", v) for v in FIG["history_speeds_kmh"]],
-        peaks=fig_run("runs", FIG["history_speeds_kmh"][0]),
+        histories=[fig_run(tables.HISTORY, v) for v in FIG["history_speeds_kmh"]],
+        peaks=fig_run(tables.PEAKS, FIG["history_speeds_kmh"][0]),
         sources=sources_of("fig04_histories.py"),
     output:
         figure=report_figure("fig04_histories", "Dynamics", "Fig. 4"),
@@ -48,8 +48,8 @@ rule fig04_histories:
 
 rule fig05_longitudinal:
     input:
-        history=fig_run("histories", FIG["longitudinal_speed_kmh"]),
-        peaks=fig_run("runs", FIG["longitudinal_speed_kmh"]),
+        history=fig_run(tables.HISTORY, FIG["longitudinal_speed_kmh"]),
+        peaks=fig_run(tables.PEAKS, FIG["longitudinal_speed_kmh"]),
         sources=sources_of("fig05_longitudinal.py"),
     output:
         figure=report_figure("fig05_longitudinal", "Dynamics", "Fig. 5"),
@@ -65,7 +65,7 @@ rule fig05_longitudinal:
 
 rule fig06_daf_map:
     input:
-        daf=fig_run("daf", FIG["daf_map_speed_kmh"], FIG["daf_map_lam"]),
+        daf=fig_run(tables.DAF, FIG["daf_map_speed_kmh"], FIG["daf_map_lam"]),
         sources=sources_of("fig06_daf_map.py"),
     output:
         figure=report_figure("fig06_daf_map", "DAF", "Fig. 6"),
@@ -79,8 +79,8 @@ rule fig06_daf_map:
 
 rule fig07_histogram:
     input:
-        daf=fig_run("daf", FIG["daf_map_speed_kmh"], FIG["daf_map_lam"]),
-        fit=fig_run("fits", FIG["daf_map_speed_kmh"], FIG["daf_map_lam"]),
+        daf=fig_run(tables.DAF, FIG["daf_map_speed_kmh"], FIG["daf_map_lam"]),
+        fit=fig_run(tables.FIT, FIG["daf_map_speed_kmh"], FIG["daf_map_lam"]),
         sources=sources_of("fig07_histogram.py"),
     output:
         figure=report_figure("fig07_histogram", "DAF", "Fig. 7"),

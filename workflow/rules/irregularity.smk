@@ -5,8 +5,8 @@ rule irregularity:
     input:
         sources=sources_of("irregularity.py"),
     output:
-        profile="results/irregularity/lam{lam}_s{seed}.parquet",
-        psd="results/irregularity/psd_lam{lam}_s{seed}.parquet",
+        profile=tables.IRREGULARITY_PROFILE.under(),
+        psd=tables.IRREGULARITY_PSD.under(),
     params:
         config_hash=CONFIG_HASH,
     log:

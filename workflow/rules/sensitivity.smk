@@ -6,7 +6,7 @@ rule sensitivity_run:
     input:
         sources=sources_of("sensitivity_run.py"),
     output:
-        table="results/sensitivity/{variant}/lam{lam}_s{seed}.parquet",
+        table=tables.SENSITIVITY_RUN.under(),
     params:
         config_hash=sensitivity_config_hash,
         speeds=sensitivity_speeds,
@@ -29,8 +29,8 @@ rule sensitivity_combine:
         tables=SENS_FILES,
         sources=sources_of("sensitivity_combine.py"),
     output:
-        table="results/sensitivity/sensitivity.parquet",
-        summary="results/sensitivity/summary.parquet",
+        table=tables.SENSITIVITY.under(),
+        summary=tables.SENSITIVITY_SUMMARY.under(),
     params:
         config_hash=CONFIG_HASH,
     log:

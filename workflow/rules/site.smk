@@ -22,10 +22,10 @@ checkpoint site_stretches:
         short_record=site_short_record_file,
         sources=sources_of("site_stretches.py"),
     output:
-        stretches="results/site/{record}/stretches.parquet",
-        profiles="results/site/{record}/profiles.parquet",
-        realisations="results/site/{record}/realisations.parquet",
-        effective="results/site/{record}/effective.parquet",
+        stretches=tables.SITE_STRETCHES.under(),
+        profiles=tables.SITE_PROFILES.under(),
+        realisations=tables.SITE_REALISATIONS.under(),
+        effective=tables.SITE_EFFECTIVE.under(),
     params:
         config_hash=CONFIG_HASH,
         entry=site_record_entry,
@@ -99,7 +99,7 @@ rule site_fit:
         dafs=site_daf_files,
         sources=sources_of("site_fit.py"),
     output:
-        table="results/site/{record}/fits.parquet",
+        table=tables.SITE_FITS.under(),
     log:
         "logs/site/{record}/fits.log",
     threads: 1
@@ -118,9 +118,9 @@ rule site_summary:
         coefficients=site_coefficients_input,
         sources=sources_of("site_summary.py"),
     output:
-        table="results/site/{record}/summary.parquet",
+        table=tables.SITE_SUMMARY.under(),
         csv="results/site/{record}/summary.csv",
-        spread="results/site/{record}/spread.parquet",
+        spread=tables.SITE_SPREAD.under(),
         spread_csv="results/site/{record}/spread.csv",
     params:
         p=SITE["p"],

@@ -8,7 +8,7 @@ rule combine_fits:
         fits=scenario_files("results/fits/{name}.parquet"),
         sources=sources_of("combine_fits.py"),
     output:
-        table="results/tables/fits.parquet",
+        table=tables.FITS.under(),
     log:
         "logs/study/combine_fits.log",
     threads: 1
@@ -25,7 +25,7 @@ rule scatter:
         fits=rules.combine_fits.output.table,
         sources=sources_of("scatter.py"),
     output:
-        table="results/tables/scatter.parquet",
+        table=tables.SCATTER.under(),
     params:
         n_boot=100,
         level=0.95,
@@ -47,9 +47,9 @@ rule normalisation:
         fits=rules.combine_fits.output.table,
         sources=sources_of("normalisation.py"),
     output:
-        indices="results/tables/normalisation_indices.parquet",
-        regression="results/tables/regression.parquet",
-        coefficients="results/tables/predictor_coefficients.parquet",
+        indices=tables.NORMALISATION_INDICES.under(),
+        regression=tables.REGRESSION.under(),
+        coefficients=tables.PREDICTOR_COEFFICIENTS.under(),
     log:
         "logs/study/normalisation.log",
     threads: 1
@@ -63,7 +63,7 @@ rule residuals:
         coefficients=rules.normalisation.output.coefficients,
         sources=sources_of("residuals.py"),
     output:
-        table="results/tables/table8_residuals.parquet",
+        table=tables.TABLE8_RESIDUALS.under(),
     log:
         "logs/study/residuals.log",
     threads: 1
@@ -78,7 +78,7 @@ rule predictions:
         dafs=scenario_files("results/daf/{name}.parquet"),
         sources=sources_of("predictions.py"),
     output:
-        table="results/tables/table9_predictions.parquet",
+        table=tables.TABLE9_PREDICTIONS.under(),
     log:
         "logs/study/predictions.log",
     threads: 1
@@ -91,7 +91,7 @@ rule conditional:
         coefficients=rules.normalisation.output.coefficients,
         sources=sources_of("conditional.py"),
     output:
-        table="results/tables/fig13_conditional.parquet",
+        table=tables.FIG13_CONDITIONAL.under(),
     params:
         v_kmh=FIG["predictor_speed_kmh"],
     log:
@@ -103,11 +103,11 @@ rule conditional:
 
 rule influence_length:
     input:
-        history=fig_run("histories", FIG["daf_map_speed_kmh"]),
-        peaks=fig_run("runs", FIG["daf_map_speed_kmh"]),
+        history=fig_run(tables.HISTORY, FIG["daf_map_speed_kmh"]),
+        peaks=fig_run(tables.PEAKS, FIG["daf_map_speed_kmh"]),
         sources=sources_of("influence_length.py"),
     output:
-        table="results/tables/influence_length.parquet",
+        table=tables.INFLUENCE_LENGTH.under(),
     log:
         "logs/study/influence_length.log",
     threads: 1
@@ -121,7 +121,7 @@ rule table7:
     params:
         config_hash=CONFIG_HASH,  # a reading of the spectrum (an overlay) changes the samples
     output:
-        table="results/tables/table7_management.parquet",
+        table=tables.TABLE7_MANAGEMENT.under(),
     log:
         "logs/study/table7.log",
     threads: 1
@@ -136,8 +136,8 @@ rule surface_fidelity:
         fits=rules.combine_fits.output.table,
         sources=sources_of("surface_fidelity.py"),
     output:
-        cells="results/tables/surface_cells.parquet",
-        summary="results/tables/surface_summary.parquet",
+        cells=tables.SURFACE_CELLS.under(),
+        summary=tables.SURFACE_SUMMARY.under(),
     log:
         "logs/study/surface_fidelity.log",
     threads: 1
@@ -158,7 +158,7 @@ rule paper_comparison:
         surface_summary=rules.surface_fidelity.output.summary,
         sources=sources_of("paper_comparison.py"),
     output:
-        table="results/tables/paper_comparison.parquet",
+        table=tables.PAPER_COMPARISON.under(),
         csv=report(
             "results/tables/paper_comparison.csv",
             caption="../report/paper_comparison.rst",

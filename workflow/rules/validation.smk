@@ -18,8 +18,8 @@ rule validation_case:
     input:
         sources=sources_of("validation_case.py"),
     output:
-        peaks="results/validation/cases/{vehicle}/c{cars}_v{v}_peaks.parquet",
-        stats="results/validation/cases/{vehicle}/c{cars}_v{v}.parquet",
+        peaks=tables.VALIDATION_PEAKS.under(),
+        stats=tables.VALIDATION_CASE.under(),
     params:
         config_hash=CONFIG_HASH,
         validation=VAL,
@@ -40,9 +40,9 @@ rule validation_table:
         stats=validation_case_files(),
         sources=sources_of("validation_table.py"),
     output:
-        table="results/validation/validation.parquet",
+        table=tables.VALIDATION.under(),
         csv="results/validation/validation.csv",
-        lines="results/validation/field_lines.parquet",
+        lines=tables.VALIDATION_LINES.under(),
         lines_csv="results/validation/field_lines.csv",
     params:
         config_hash=CONFIG_HASH,

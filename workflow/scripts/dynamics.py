@@ -11,6 +11,7 @@ import time
 
 from vtdaf import io, tables
 from vtdaf.model import prepared
+from vtdaf.model import naming
 
 t0 = time.perf_counter()
 v, lam, seed = ws.wildcards_scenario(snakemake.wildcards)
@@ -21,4 +22,4 @@ meta = dict(config=cfg, scenario=ws.scenario_meta(v, lam, seed))
 io.write_columns(peaks, snakemake.output.peaks, tables.PEAKS, **meta)
 if hasattr(snakemake.output, "history"):
     io.write_columns(history, snakemake.output.history, tables.HISTORY, **meta)
-print(f"{ws.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+print(f"{naming.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)

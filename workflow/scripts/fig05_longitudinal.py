@@ -12,8 +12,9 @@ from vtdaf.figures.reproduction import fig5_longitudinal
 from vtdaf.model.analytical import laminated_beam_stress
 from vtdaf.model.simulate import build_model, static_passage_kPa
 from vtdaf.model.track import laminated_track_properties
+from vtdaf.model import naming
 
-fastener = ws.monitored_fasteners(io.column_names(snakemake.input.history))[0]
+fastener = naming.monitored_fasteners(io.column_names(snakemake.input.history))[0]
 x_car, stress_Pa, v_kmh = io.read_columns(snakemake.input.history,
                                           ["x_car_m", f"f{fastener}_subgrade_stress_Pa", "v_kmh"], tables.HISTORY)
 peak_fastener, peak_x = io.read_columns(snakemake.input.peaks, ["fastener", "x_m"], tables.PEAKS)

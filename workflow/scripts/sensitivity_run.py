@@ -14,6 +14,7 @@ from vtdaf.stats import study
 from vtdaf.model.scenario import reference
 from vtdaf.stats.scenario_fit import run_scenario
 from vtdaf.model.simulate import build_model
+from vtdaf.model import naming
 
 variant = snakemake.wildcards.variant
 lam, seed = float(snakemake.wildcards.lam), int(snakemake.wildcards.seed)
@@ -21,7 +22,7 @@ cfg = sensitivity.variant_config(base.to_dict(), snakemake.config["sensitivity"]
 t0 = time.perf_counter()
 model = build_model(cfg)
 ref = reference(model, lam, seed)  # quasi-static: 0.3 s; run_5kmh: a run over this sample's profile
-print(f"{variant} {ws.sample_name(lam, seed)}: model and reference {time.perf_counter() - t0:.1f} s",
+print(f"{variant} {naming.sample_name(lam, seed)}: model and reference {time.perf_counter() - t0:.1f} s",
       file=sys.stderr)
 rows = []
 for v in snakemake.params.speeds:
@@ -29,6 +30,6 @@ for v in snakemake.params.speeds:
     res = run_scenario(model, v, lam, seed, ref=ref)
     fit, _ = study.fit_scenario(res.daf)
     rows.append(sensitivity.run_row(fit.iloc[0], variant, snakemake.params.description))
-    print(f"{variant} {ws.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    print(f"{variant} {naming.scenario_id(v, lam, seed)}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
 io.write_table(sensitivity.run_table(rows), snakemake.output.table, tables.SENSITIVITY_RUN, config=cfg,
                scenario=ws.scenario_meta(lam=lam, seed=seed), extra={"variant": variant})

@@ -11,6 +11,7 @@ from vtdaf import io, tables
 from vtdaf.inspection import site
 from vtdaf.model import prepared
 from vtdaf.stats.scenario_fit import RECORD_SEED
+from vtdaf.model import naming
 
 t0 = time.perf_counter()
 wc = snakemake.wildcards
@@ -20,7 +21,7 @@ sid, rid, eta = io.read_columns(snakemake.input.profiles, ["stretch", "realisati
 eta = eta[(sid == k) & (rid == r)]
 ids, lams, froms = io.read_columns(snakemake.input.stretches, ["stretch", "lam", "from_m"], tables.SITE_STRETCHES)
 lam, from_m = float(lams[ids == k][0]), float(froms[ids == k][0])
-label = f"{wc.record}/{wc.profile}_v{ws.number_name(v)}"
+label = f"{wc.record}/{wc.profile}_v{naming.number_name(v)}"
 run, daf_fasteners = site.run_stretch(v, eta, cfg, prepared=prepared.load(snakemake.input.model, cfg), label=label)
 peaks = prepared.peaks_columns(run, daf_fasteners, v, lam, RECORD_SEED)
 where = {"record": wc.record, "record_path": snakemake.params.entry["path"], "stretch": k, "realisation": r,
