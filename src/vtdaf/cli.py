@@ -444,43 +444,19 @@ def _cmd_predict(args) -> int:
 def _predict_profile(args, speeds, p, coef, cfg, path, source) -> int:
     """``vtdaf predict --profile``: φ at the record's λ and at both ends of its interval, per speed: λ for the
     DAF at that speed (default) or the whole band's, the other printed beside it."""
-    from vtdaf.inspection.design import design_at_lambda
-    from vtdaf.inspection.effective_lambda import widened_whole_band
-    from vtdaf.inspection.line_profile import LAM_FITTED_MAX
-    from vtdaf.inspection.lambda_fit import estimate, octave_estimates, shape_test, tapered_periodogram
+    from vtdaf.inspection.design import design_on_record
     from vtdaf.model.critical_speed import track_critical_speed
     from vtdaf.model.config import reading_summary
 
     _check_level(args)
     spec = _record(args, cfg, args.profile, fitted=True)
     _say_notes(spec, sys.stderr)
-    pg = tapered_periodogram(spec.z_m, spec.record.dx_m)
-    est = estimate(pg, spec.model_psd, spec.band_m)
-    bands = octave_estimates(pg, spec.model_psd, spec.band_m)
-    whole_lo, whole_hi, _, whole_method = widened_whole_band(pg.inflation, est, bands,
-                                                             shape_test(bands, pg.inflation))
     effective = _effective(args, spec, cfg, speeds) if args.lambda_reading == "effective" else []
     critical = track_critical_speed(cfg)
-    records, warnings = [], []
-    for i, v in enumerate(speeds):
-        if effective:
-            e = effective[i]
-            lam, lo, hi = e.lam, e.lam_low, e.lam_high
-        else:  # the whole band's λ with its exact interval, as before λ at a speed (the widened one beside it)
-            lam, lo, hi = est.lam, est.lam_low, est.lam_high
-        answer = design_at_lambda(v, p, coef, lam, lo, hi, critical=critical)
-        whole = design_at_lambda(v, p, coef, est.lam, est.lam_low, est.lam_high, critical=critical)
-        warnings += [w for w in answer.warnings if w not in warnings]
-        rec = dict(answer.record)
-        rec.update(lam_ci=[lo, hi], phi_ci=[answer.phi_low, answer.phi_high],
-                   lambda_reading=args.lambda_reading, lam_whole=est.lam, lam_whole_ci=[est.lam_low, est.lam_high],
-                   lam_whole_ci_widened=[whole_lo, whole_hi], lam_whole_ci_method=whole_method,
-                   phi_whole=whole.phi,
-                   record=spec.record.path, band_m=list(spec.band_m), extrapolated=bool(hi > LAM_FITTED_MAX),
-                   reading=reading_summary(cfg), config=source)
-        if effective:
-            rec["effective"] = effective[i].as_dict()
-        records.append(rec)
+    line = design_on_record(spec, speeds, p, coef, effective=effective, critical=critical)
+    est, (whole_lo, whole_hi, whole_method), records, warnings = line.whole, line.widened, line.records, line.warnings
+    for rec in records:
+        rec.update(reading=reading_summary(cfg), config=source)
     _say_config(cfg, path, args)
     for w in warnings:
         print(f"vtdaf: warning: {w}", file=sys.stderr)

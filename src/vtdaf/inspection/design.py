@@ -215,3 +215,56 @@ def design_at_lambda(v_kmh: float, p: float, coef: Coefficients, lam: float, lam
     return RecordDesign(float(v_kmh), float(p), float(lam), float(lam_low), float(lam_high), mid.records[0]["phi"],
                         at(lam_low).records[0]["phi"], at(lam_high).records[0]["phi"], dict(mid.records[0]), beyond,
                         bool(v_kmh < c.v_min or v_kmh > c.v_max), notes)
+
+
+@dataclass(frozen=True)
+class LineDesign:
+    """The design answer for a measured record at several speeds (``vtdaf predict --profile``): the record's
+    whole-band λ ``whole`` (a :class:`vtdaf.inspection.lambda_fit.LambdaEstimate`) with its interval widened
+    for the spectrum's shape (``widened``: low, high, how), one JSON-ready record per speed and the warnings
+    of all of them."""
+
+    whole: object
+    widened: tuple[float, float, str]
+    records: list[dict]
+    warnings: list[str]
+
+
+def design_on_record(spec, speeds, p: float, coef: Coefficients, *, effective=(),
+                     critical: TrackCriticalSpeed | None = None) -> LineDesign:
+    """φ at a measured record's λ and at both ends of its interval (:func:`design_at_lambda`), per speed.
+
+    ``spec`` is the prepared record (:class:`vtdaf.inspection.line_profile.RecordSpectrum`).  With ``effective``
+    (one :func:`vtdaf.inspection.effective_lambda.record_effective_lambdas` entry per speed) λ is the record's
+    for the DAF at that speed; without, the whole band's with its exact interval.  Each record also carries
+    φ at the whole band's λ and that λ's widened interval, so that both readings stand side by side.
+    """
+    from vtdaf.inspection.effective_lambda import widened_whole_band
+    from vtdaf.inspection.lambda_fit import estimate, octave_estimates, shape_test, tapered_periodogram
+    from vtdaf.inspection.line_profile import LAM_FITTED_MAX
+
+    pg = tapered_periodogram(spec.z_m, spec.record.dx_m)
+    est = estimate(pg, spec.model_psd, spec.band_m)
+    bands = octave_estimates(pg, spec.model_psd, spec.band_m)
+    whole_lo, whole_hi, _, whole_method = widened_whole_band(pg.inflation, est, bands,
+                                                             shape_test(bands, pg.inflation))
+    records, notes = [], []
+    for i, v in enumerate(speeds):
+        if effective:
+            e = effective[i]
+            lam, lo, hi = e.lam, e.lam_low, e.lam_high
+        else:  # the whole band's λ with its exact interval (the widened one beside it)
+            lam, lo, hi = est.lam, est.lam_low, est.lam_high
+        answer = design_at_lambda(v, p, coef, lam, lo, hi, critical=critical)
+        whole = design_at_lambda(v, p, coef, est.lam, est.lam_low, est.lam_high, critical=critical)
+        notes += [w for w in answer.warnings if w not in notes]
+        rec = dict(answer.record)
+        rec.update(lam_ci=[lo, hi], phi_ci=[answer.phi_low, answer.phi_high],
+                   lambda_reading="effective" if effective else "whole", lam_whole=est.lam,
+                   lam_whole_ci=[est.lam_low, est.lam_high], lam_whole_ci_widened=[whole_lo, whole_hi],
+                   lam_whole_ci_method=whole_method, phi_whole=whole.phi, record=spec.record.path,
+                   band_m=list(spec.band_m), extrapolated=bool(hi > LAM_FITTED_MAX))
+        if effective:
+            rec["effective"] = effective[i].as_dict()
+        records.append(rec)
+    return LineDesign(est, (whole_lo, whole_hi, whole_method), records, notes)
