@@ -21,7 +21,9 @@ ALLOWED = {
     "figures": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration"},
     "cli": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures"},
     "__main__": {"cli"},
-    "workflow_support": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures"},
+    "workflow_config": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration"},
+    "workflow_support": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures",
+                         "workflow_config"},
     "workflow_imports": set(),
 }
 
@@ -86,7 +88,8 @@ def test_each_module_imports_only_the_rooms_below_it(module):
 
 def test_no_library_module_imports_the_workflow_glue_or_the_command_line():
     users = sorted(m for m, deps in GRAPH.items()
-                   if {"vtdaf.workflow_support", "vtdaf.cli"} & deps and m not in ("vtdaf.__main__",))
+                   if {"vtdaf.workflow_support", "vtdaf.workflow_config", "vtdaf.cli"} & deps
+                   and m not in ("vtdaf.__main__", "vtdaf.workflow_support"))
     assert users == []
 
 

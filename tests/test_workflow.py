@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from vtdaf import workflow_support as ws
+from vtdaf import workflow_config as wc
 from vtdaf.io import read_metadata, read_units
 from vtdaf.model.params import SPEC
 from vtdaf.model import naming
@@ -98,7 +98,7 @@ def test_run_5kmh_reference_reuses_the_grid_runs(tmp_path):
 
 
 def test_model_schema_is_generated_from_spec():
-    schema = ws.config_schema(ROOT / "workflow/schemas/config.schema.yaml")
+    schema = wc.config_schema(ROOT / "workflow/schemas/config.schema.yaml")
     for sec, keys in SPEC.items():
         assert set(schema["properties"][sec]["properties"]) == set(keys)
         for key, p in keys.items():

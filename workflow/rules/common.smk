@@ -4,13 +4,14 @@ from pathlib import Path
 
 from vtdaf import tables
 from vtdaf import workflow_support as ws
+from vtdaf import workflow_config as wc
 from vtdaf.model.params import ConfigError
 from vtdaf.workflow_imports import script_sources
 
 # Validate before anything else is defined. An unknown key, a value out of range, a duplicate speed or λ
 # stops here with one line naming the key.
 try:
-    MODEL = ws.validate_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml",
+    MODEL = wc.validate_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml",
                                basedir=workflow.basedir)
 except ConfigError as exc:
     sys.exit(f"vtdaf config error: {exc}")
@@ -133,7 +134,7 @@ def sensitivity_description(wildcards):
 
 # --- your own line: measured records (workflow/rules/site.smk; snakemake -j2 site, not part of `all`) ---
 SITE = config["site"]
-SITE_RECORDS = ws.site_records(config)
+SITE_RECORDS = wc.site_records(config)
 SITE_SPEEDS = [float(v) for v in SITE["speeds_kmh"]]
 SITE_SHORT_WAVES = SITE["short_waves"]
 SITE_FIGURE = "results/site/{record}/design_daf"
@@ -142,7 +143,7 @@ SITE_FIGURE = "results/site/{record}/design_daf"
 def site_record_file(wildcards):
     """The record file of ``wildcards.record`` (validated to exist: in the working directory, else in the
     workflow's)."""
-    return ws.site_path(SITE["records"][wildcards.record]["path"], workflow.basedir)
+    return wc.site_path(SITE["records"][wildcards.record]["path"], workflow.basedir)
 
 
 def site_record_entry(wildcards):
@@ -180,7 +181,7 @@ def site_short_record_file(wildcards):
     short = SITE["records"][wildcards.record].get("short_record")
     if not SITE_SHORT_WAVES["enabled"] or not short:
         return []
-    return [ws.site_path(short["path"], workflow.basedir)]
+    return [wc.site_path(short["path"], workflow.basedir)]
 
 
 def site_coefficients_input(wildcards):
@@ -188,7 +189,7 @@ def site_coefficients_input(wildcards):
     coef = SITE["coefficients"]
     if coef == "paper":
         return []
-    return [tables.PREDICTOR_COEFFICIENTS.under() if coef == "fitted" else ws.site_path(coef, workflow.basedir)]
+    return [tables.PREDICTOR_COEFFICIENTS.under() if coef == "fitted" else wc.site_path(coef, workflow.basedir)]
 
 
 def site_vector_figures():
@@ -205,16 +206,16 @@ def site_outputs():
 
 # --- calibration (workflow/rules/calibration.smk; snakemake -j2 calibration, not part of `all`) ---
 CAL = config["calibration"]
-CAL_TARGETS = ws.site_path(CAL["targets"], workflow.basedir)  # validated to exist
+CAL_TARGETS = wc.site_path(CAL["targets"], workflow.basedir)  # validated to exist
 # the measured records the targets' passages run over, if any (inputs of the calibration: a changed record reruns it)
-CAL_RECORDS = ws.calibration_records(CAL_TARGETS)
-CAL_FIGURE = f"{ws.CALIBRATION_DIR}/targets"
+CAL_RECORDS = wc.calibration_records(CAL_TARGETS)
+CAL_FIGURE = f"{wc.CALIBRATION_DIR}/targets"
 
 
 def calibration_outputs():
     """What the calibration target makes: the overlay, the residual and estimate tables, the figure (every
     format of figures.formats)."""
-    return [f"{ws.CALIBRATION_DIR}/{name}" for name in ("overlay.yaml", "residuals.parquet", "residuals.csv",
+    return [f"{wc.CALIBRATION_DIR}/{name}" for name in ("overlay.yaml", "residuals.parquet", "residuals.csv",
                                                         "estimates.parquet")] + \
         [f"{CAL_FIGURE}.{ext}" for ext in FIG["formats"]]
 

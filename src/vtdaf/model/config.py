@@ -1,8 +1,9 @@
 """A model config from its layers: the YAML file, the overlays put over it, the ``--set`` overrides.
 
 Every command and the calibration build their config here (:func:`layered_config`, :func:`config_maker`);
-the workflow reads the same file through Snakemake and validates it in :mod:`vtdaf.workflow_support`, which
-loads its model sections with :func:`load_config` too.  The parameters themselves, their units, ranges and
+the workflow reads the same file through Snakemake and checks it in :mod:`vtdaf.workflow_config` (the JSON
+schema, its own sections), whose model sections go through the same :func:`vtdaf.model.params.from_dict`
+(:data:`WORKFLOW_SECTIONS` are the sections it passes over).  The parameters themselves, their units, ranges and
 defaults, the vehicle presets and how a preset layers are :mod:`vtdaf.model.params`.  What a command says
 about the config it used (:func:`config_source`, :func:`reading_summary`) is here as well, so that every
 command says it in the same words.
