@@ -65,6 +65,9 @@ def test_writers_take_the_units_from_the_contract_and_refuse_what_it_does_not_de
     assert io.read_metadata(p)["kind"] == "reference"
     with pytest.raises(io.TableError, match="expected a 'daf' table, found 'reference'"):
         io.read_table(p, tables.DAF)
+    assert io.read_table(p, "reference").equals(df)  # a user may name the kind
+    with pytest.raises(io.TableError, match="no table of kind 'refrence'"):
+        io.read_table(p, "refrence")
     with pytest.raises(io.TableError, match="reference: column.s. extra_Pa are not declared"):
         io.write_table(df.assign(extra_Pa=1.0), tmp_path / "s.parquet", tables.REFERENCE)
     assert not (tmp_path / "s.parquet").exists()

@@ -33,8 +33,7 @@ EXAMPLES = {
                "  vtdaf profile line.csv --unit m --out line_report/",
 }
 
-# Where the workflow (Snakefile) writes the tables ``vtdaf predict`` reads, within its results directory.
-# The library takes paths; the layout of results/ is known here and in the workflow rules only.
+# Where the workflow writes the tables ``vtdaf predict`` reads, and the folders of ``--out``: vtdaf.tables.
 
 
 class _Parser(argparse.ArgumentParser):
@@ -192,7 +191,7 @@ def _say_notes(spec, log) -> None:
 
 
 def _cmd_scenario(args) -> int:
-    from vtdaf import io, tables
+    from vtdaf import io
     from vtdaf.model.physical_checks import check_physical
     from vtdaf.model.config import reading_summary
     from vtdaf.model.scenario import history_table, peaks_table, scenario_id
@@ -279,7 +278,7 @@ def _cmd_scenario(args) -> int:
 
 
 def _cmd_profile(args) -> int:
-    from vtdaf import io, tables
+    from vtdaf import io
     from vtdaf.inspection.line_profile import WINDOW_M, profile_report, report_tables
 
     _check_level(args)

@@ -21,7 +21,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vtdaf import __version__
-from vtdaf.tables import TABLES, Table
+from vtdaf.tables import TABLES, Table, of_kind
 
 if TYPE_CHECKING:  # pandas is imported where a table is read or written as a DataFrame, not by the lean jobs
     import pandas as pd
@@ -173,15 +173,16 @@ def read_units(path: str | Path) -> dict[str, str]:
     return {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in schema}
 
 
-def read_table(path: str | Path, table: Table | None = None) -> pd.DataFrame:
-    """Read a vtdaf table; with ``table`` (:mod:`vtdaf.tables`), check that the file is of its kind."""
+def read_table(path: str | Path, table: Table | str | None = None) -> pd.DataFrame:
+    """Read a vtdaf table; with ``table`` (a :mod:`vtdaf.tables` declaration, or its kind's name), check that
+    the file is of its kind."""
     import pandas as pd
 
     _check_kind(path, table)
     return pd.read_parquet(path)
 
 
-def read_columns(path: str | Path, columns: list[str], table: Table | None = None) -> list:
+def read_columns(path: str | Path, columns: list[str], table: Table | str | None = None) -> list:
     """The named columns of a vtdaf table as (writable) numpy arrays, without pandas; with ``table``
     (:mod:`vtdaf.tables`), check that the file is of its kind."""
     _check_kind(path, table)
@@ -191,7 +192,12 @@ def read_columns(path: str | Path, columns: list[str], table: Table | None = Non
     return [_numpy_column(table.column(c), c, path) for c in columns]
 
 
-def _check_kind(path, table: Table | None) -> None:
+def _check_kind(path, table: Table | str | None) -> None:
+    if isinstance(table, str):  # a user's kind name: the declared table of that kind
+        try:
+            table = of_kind(table)
+        except KeyError as exc:
+            raise TableError(exc.args[0]) from None
     meta = read_metadata(path)
     if table is not None and meta.get("kind") != table.kind:
         raise TableError(f"{path}: expected a {table.kind!r} table, found {meta.get('kind')!r}")
