@@ -49,9 +49,14 @@ def batch_files(table, speeds=None):
     return [table.under(v=naming.number_name(v)) for v in (speeds or RUN_SPEEDS)]
 
 
-def scenario_files(pattern):
-    """``pattern`` (with {name}) for every scenario of the grid."""
-    return [pattern.format(name=s["name"]) for s in SCENARIOS]
+def scenario_file(table, v, lam, seed):
+    """The file of one scenario's ``table`` (vtdaf.tables) in the grid's results."""
+    return table.under(v=naming.number_name(v), lam=naming.number_name(lam), seed=int(seed))
+
+
+def scenario_files(table):
+    """The files of ``table`` (vtdaf.tables) for every scenario of the grid."""
+    return [scenario_file(table, s["v"], s["lam"], s["seed"]) for s in SCENARIOS]
 
 
 def reference_input(wildcards):
@@ -59,14 +64,13 @@ def reference_input(wildcards):
     grid's own run when that speed is on the grid)."""
     if MODEL.daf.reference == "quasi_static":
         return tables.REFERENCE.under()
-    return "results/runs/{}.parquet".format(name(MODEL.daf.reference_speed_kmh, float(wildcards.lam),
-                                                 int(wildcards.seed)))
+    return scenario_file(tables.PEAKS, MODEL.daf.reference_speed_kmh, float(wildcards.lam), int(wildcards.seed))
 
 
 def fig_run(table, v, lam=None):
     """A run's table (vtdaf.tables) of the figure seed, e.g. fig_run(tables.HISTORY, 400)."""
     lam = FIG["history_lam"] if lam is None else lam
-    return table.under(v=naming.number_name(v), lam=naming.number_name(lam), seed=int(FIG["seed"]))
+    return scenario_file(table, v, lam, FIG["seed"])
 
 
 def report_figure(stem, category, label, caption=None):
@@ -115,7 +119,7 @@ try:
 except ConfigError as exc:
     sys.exit(f"vtdaf config error: {exc}")
 SENS_JOBS = {name: sens.design_jobs(sens.variant_design(SENS, name)) for name in SENS_MODELS}
-SENS_FILES = [f"results/sensitivity/{name}/{naming.sample_name(lam, seed)}.parquet"
+SENS_FILES = [tables.SENSITIVITY_RUN.under(variant=name, lam=naming.number_name(lam), seed=int(seed))
               for name, jobs in SENS_JOBS.items() for lam, seed, _ in jobs]
 
 
@@ -163,9 +167,16 @@ def site_profile_names(record):
     return [profile_name(k, r, SITE_SHORT_WAVES["enabled"]) for k, r in zip(ks, rs)]
 
 
+# A record's runs: the peaks and DAF of every (profile run, speed) and the reference-speed run's peaks (tables
+# PEAKS and DAF of vtdaf.tables, in the record's folder; {record}, {profile}, {v} the rules' wildcards).
+SITE_RUN_PEAKS = "results/site/{record}/runs/{profile}_v{v}.parquet"
+SITE_RUN_DAF = "results/site/{record}/daf/{profile}_v{v}.parquet"
+SITE_REFERENCE_PEAKS = "results/site/{record}/reference/{profile}.parquet"
+
+
 def site_daf_files(wildcards):
     """The DAF samples of every (profile run, speed) of a record, run by run."""
-    return [f"results/site/{wildcards.record}/daf/{name}_v{naming.number_name(v)}.parquet"
+    return [SITE_RUN_DAF.format(record=wildcards.record, profile=name, v=naming.number_name(v))
             for name in site_profile_names(wildcards.record) for v in SITE_SPEEDS]
 
 
@@ -173,7 +184,7 @@ def site_reference_input(wildcards):
     """σ0 of a profile run: the grid's one quasi-static table, or the reference-speed run over the same profile."""
     if MODEL.daf.reference == "quasi_static":
         return tables.REFERENCE.under()
-    return f"results/site/{wildcards.record}/reference/{wildcards.profile}.parquet"
+    return SITE_REFERENCE_PEAKS.format(record=wildcards.record, profile=wildcards.profile)
 
 
 def site_short_record_file(wildcards):
@@ -200,7 +211,7 @@ def site_vector_figures():
 def site_outputs():
     """What the site target makes for every record of site.run (or of site.records)."""
     return [f for record in SITE_RECORDS
-            for f in (f"results/site/{record}/summary.parquet", f"results/site/{record}/summary.csv",
+            for f in (tables.SITE_SUMMARY.under(record=record), f"results/site/{record}/summary.csv",
                       *(f"{SITE_FIGURE.format(record=record)}.{ext}" for ext in FIG["formats"]))]
 
 
@@ -228,4 +239,5 @@ VALIDATION_FIGURE = "results/validation/validation"
 
 def validation_case_files(suffix=""):
     """The case tables of the validation (``suffix`` "_peaks": their per-fastener sources)."""
-    return [f"results/validation/cases/{veh}/c{c}_v{naming.number_name(v)}{suffix}.parquet" for veh, c, v in VAL_CASES]
+    table = tables.VALIDATION_PEAKS if suffix == "_peaks" else tables.VALIDATION_CASE
+    return [table.under(vehicle=veh, cars=c, v=naming.number_name(v)) for veh, c, v in VAL_CASES]

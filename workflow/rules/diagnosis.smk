@@ -8,7 +8,7 @@
 # 400 MB, and one making the three tables 291 MB (2026-12-15).
 DIAGNOSIS_SPEEDS = naming.diagnosis_speeds(SPEEDS) or list(naming.DIAGNOSIS_SPEEDS_KMH)
 DIAGNOSIS_HISTORIES = [
-    f"results/histories/{name(v, naming.DIAGNOSIS_LAM, naming.DIAGNOSIS_SEED)}.parquet"
+    scenario_file(tables.HISTORY, v, naming.DIAGNOSIS_LAM, naming.DIAGNOSIS_SEED)
     for v in naming.diagnosis_speeds(SPEEDS)
     if naming.number_name(naming.DIAGNOSIS_LAM) in {naming.number_name(lam) for lam in config["grid"]["lams"]}
 ]

@@ -3,7 +3,8 @@
 
 rule fig02_psd:
     input:
-        psd=[f"results/irregularity/psd_{naming.sample_name(lam, FIG['seed'])}.parquet" for lam in config["grid"]["lams"]],
+        psd=[tables.IRREGULARITY_PSD.under(lam=naming.number_name(lam), seed=int(FIG["seed"]))
+             for lam in config["grid"]["lams"]],
         sources=sources_of("fig02_psd.py"),
     output:
         figure=report_figure("fig02_psd", "Irregularity", "Fig. 2"),
@@ -19,7 +20,8 @@ rule fig02_psd:
 
 rule fig03_profiles:
     input:
-        profiles=[f"results/irregularity/{naming.sample_name(lam, FIG['seed'])}.parquet" for lam in FIG["profile_lams"]],
+        profiles=[tables.IRREGULARITY_PROFILE.under(lam=naming.number_name(lam), seed=int(FIG["seed"]))
+                  for lam in FIG["profile_lams"]],
         sources=sources_of("fig03_profiles.py"),
     output:
         figure=report_figure("fig03_profiles", "Irregularity", "Fig. 3"),

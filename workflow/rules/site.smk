@@ -52,7 +52,7 @@ rule site_reference:
         model=rules.model.output.model,
         sources=sources_of("site_dynamics.py"),
     output:
-        peaks="results/site/{record}/reference/{profile}.parquet",
+        peaks=SITE_REFERENCE_PEAKS,
     params:
         config_hash=CONFIG_HASH,
         entry=site_record_entry,
@@ -77,8 +77,8 @@ rule site_dynamics:
         reference=site_reference_input,
         sources=sources_of("site_dynamics.py"),
     output:
-        peaks="results/site/{record}/runs/{profile}_v{v}.parquet",
-        daf="results/site/{record}/daf/{profile}_v{v}.parquet",
+        peaks=SITE_RUN_PEAKS,
+        daf=SITE_RUN_DAF,
     params:
         config_hash=CONFIG_HASH,
         entry=site_record_entry,

@@ -5,7 +5,7 @@
 
 rule combine_fits:
     input:
-        fits=scenario_files("results/fits/{name}.parquet"),
+        fits=scenario_files(tables.FIT),
         sources=sources_of("combine_fits.py"),
     output:
         table=tables.FITS.under(),
@@ -21,7 +21,7 @@ rule combine_fits:
 # settings are statistical, not physical, so they live here as params (a change reruns the rule).
 rule scatter:
     input:
-        dafs=scenario_files("results/daf/{name}.parquet"),
+        dafs=scenario_files(tables.DAF),
         fits=rules.combine_fits.output.table,
         sources=sources_of("scatter.py"),
     output:
@@ -75,7 +75,7 @@ rule predictions:
     input:
         fits=rules.combine_fits.output.table,
         coefficients=rules.normalisation.output.coefficients,
-        dafs=scenario_files("results/daf/{name}.parquet"),
+        dafs=scenario_files(tables.DAF),
         sources=sources_of("predictions.py"),
     output:
         table=tables.TABLE9_PREDICTIONS.under(),
