@@ -33,7 +33,7 @@ def make_targets(path: Path) -> None:
     import numpy as np
     import pandas as pd
 
-    from vtdaf.calibration.fit import nested
+    from vtdaf.model.config import nested
     from vtdaf.calibration.predictions import predict
     from vtdaf.calibration.targets import Target
     from vtdaf.model.config import load_config

@@ -21,7 +21,7 @@ from vtdaf.calibration import fit as cf
 from vtdaf.calibration.predictions import daf_stretch_m, predict
 from vtdaf.calibration.targets import Target, TargetError, read_targets
 from vtdaf.model.params import merge_overrides
-from vtdaf.model.config import load_config
+from vtdaf.model.config import load_config, nested
 
 #: The small test track (tests/workflow_small.yaml's): 12 slabs, 68 m, a 42 m run.
 SMALL = {"track": {"n_slabs": 12}, "solver": {"run_length_m": 42.0, "start_offset_m": 22.0, "rail_modes": 108}}
@@ -30,7 +30,7 @@ FREE = ("subgrade.stiffness_N_m2=1e8:3e8", "fastener.stiffness_N_m=2e7:6e7")
 
 
 def make_cfg(values: dict):
-    return load_config(None, overrides=merge_overrides(SMALL, cf.nested(values)))
+    return load_config(None, overrides=merge_overrides(SMALL, nested(values)))
 
 
 @pytest.fixture(scope="module")

@@ -188,7 +188,7 @@ def test_the_shipped_targets_are_what_their_script_writes_and_say_they_are_synth
 MAKE_TARGETS = """
 import json, sys
 import pandas as pd
-from vtdaf.calibration.fit import nested
+from vtdaf.model.config import nested
 from vtdaf.calibration.predictions import predict
 from vtdaf.calibration.targets import Target
 from vtdaf.model.config import load_config

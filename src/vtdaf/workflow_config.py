@@ -257,13 +257,12 @@ CALIBRATED_GRID_DIR = f"{CALIBRATION_DIR}/grid"
 def calibration_make_cfg(model: ModelConfig):
     """``make_cfg(values)`` of the workflow's calibration: the workflow's model config with ``{"sec.key":
     value}`` put over it (what :func:`vtdaf.calibration.fit.calibrate` and ``parse_free`` call)."""
-    from vtdaf.calibration.fit import nested
-    from vtdaf.model.params import merge_overrides
+    from vtdaf.model.config import with_values
 
     base = model.to_dict()
 
     def make_cfg(values: dict) -> ModelConfig:
-        return from_dict(merge_overrides(base, nested(values)) if values else base)
+        return with_values(base, values)
 
     return make_cfg
 

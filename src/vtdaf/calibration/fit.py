@@ -87,6 +87,7 @@ def config_values(cfg, keys) -> dict[str, float]:
 def parse_free(text: str, make_cfg) -> FreeKey:
     """``KEY=LOW:HIGH`` of ``--free``, checked: the key exists and is a real number, LOW < HIGH, and the
     config accepts both bounds (``make_cfg(values)`` builds a config with ``{"sec.key": value}``)."""
+    from vtdaf.model.config import config_key
     from vtdaf.model.params import SPEC, ConfigError
 
     key, sep, rng = text.partition("=")
@@ -94,10 +95,7 @@ def parse_free(text: str, make_cfg) -> FreeKey:
     lo_s, sep2, hi_s = rng.partition(":")
     if not sep or not sep2:
         raise ValueError(f"--free expects SECTION.KEY=LOW:HIGH (e.g. subgrade.stiffness_N_m2=1e8:3e8), got {text!r}")
-    sec, _, name = key.partition(".")
-    if sec not in SPEC or name not in SPEC[sec]:
-        known = f"; allowed in {sec}: {', '.join(SPEC[sec])}" if sec in SPEC else f"; sections: {', '.join(SPEC)}"
-        raise ConfigError(f"--free {key}: no such config key{known}")
+    sec, name = config_key(key, label="--free ")
     if SPEC[sec][name].kind is not float:
         raise ConfigError(f"--free {key}: a calibration frees real-valued keys only; {key} is "
                           f"{SPEC[sec][name].kind.__name__}")

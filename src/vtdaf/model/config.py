@@ -19,7 +19,7 @@ import yaml
 from vtdaf.model.params import SPEC, ConfigError, ModelConfig, defaults, from_dict, merge_overrides
 
 __all__ = ["WORKFLOW_SECTIONS", "DEFAULT_CONFIG", "load_config", "parse_set", "layered_config", "config_maker",
-           "nested", "config_source", "READING_KEYS", "reading_summary"]
+           "with_values", "config_key", "nested", "config_source", "READING_KEYS", "reading_summary"]
 
 #: The config file a command reads when none is named, if the working directory has one.
 DEFAULT_CONFIG = "config.yaml"
@@ -97,6 +97,22 @@ def config_maker(path: str | Path | None, overlays=(), sets=()) -> Callable[[dic
                            overlays=overlays or ())
 
     return make_cfg
+
+
+def with_values(base: dict, values: dict | None) -> ModelConfig:
+    """The validated config of the model sections ``base`` (e.g. :meth:`ModelConfig.to_dict`) with
+    ``{"section.key": value}`` put over it: a calibration's trial values."""
+    return from_dict(merge_overrides(base, nested(values)) if values else base)
+
+
+def config_key(key: str, label: str = "") -> tuple[str, str]:
+    """``"section.key"`` split into its section and name, checked against :data:`vtdaf.model.params.SPEC`:
+    ConfigError (prefixed with ``label``) naming the keys of the section, or the sections, otherwise."""
+    sec, _, name = key.partition(".")
+    if sec not in SPEC or name not in SPEC[sec]:
+        known = f"; allowed in {sec}: {', '.join(SPEC[sec])}" if sec in SPEC else f"; sections: {', '.join(SPEC)}"
+        raise ConfigError(f"{label}{key}: no such config key{known}")
+    return sec, name
 
 
 def nested(values: dict) -> dict:
