@@ -193,7 +193,7 @@ sensitivity:
 # as long as the model's track (one every stretch_spacing_m from the record's start, each wholly inside it);
 # every speed runs over every stretch, and the DAF sample's design value is set beside the predictor
 # phi(v, lambda, p) of Eq. 25 at the stretch's lambda (fitted on window_m of record about the stretch).
-# Results under results/site/<record>/ (README, "Your own line: a measured record").
+# Results under results/site/<record>/ (the guide, docs/guide/measured-line.md).
 site:
   records:   # name -> one record; the name is its directory under results/site/
     example_line:
@@ -219,7 +219,7 @@ site:
 
 # --- calibration (snakemake -j2 calibration; not part of `all`): the free keys fitted to a site's measured
 # statistics (the targets file) by weighted least squares on fixed seeds, with standard errors; the fitted
-# values as a config overlay under results/calibration/ (README, "Calibrating the model to a site").  The
+# values as a config overlay under results/calibration/ (the guide, docs/guide/calibration.md).  The
 # shipped targets are SYNTHETIC (examples/calibration/make_targets.py: made by vtdaf at known values of these
 # two keys); vtdaf ships no overlay fitted to the paper's printed results.
 calibration:

@@ -15,7 +15,7 @@ time scales the Slurm test's time limit.
 loadgroup``).  Every test module is one group, so that a module's fixtures are built once, on one worker,
 and the costliest groups are handed out first, so that neither worker is left with a long tail.  The markers ``workflow`` (runs Snakemake),
 ``slurm`` (needs the test cluster) and ``slow`` (a study of many samples) select or skip them: ``pytest -m
-"not workflow and not slurm and not slow"`` is the fast loop of the unit tests (README, "Run the tests").
+"not workflow and not slurm and not slow"`` is the fast loop of the unit tests (the guide, docs/guide/install.md).
 """
 
 import fcntl

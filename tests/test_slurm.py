@@ -57,8 +57,8 @@ TEST_OVERRIDES = ["--slurm-init-seconds-before-status-checks", "1", "--slurm-kee
 
 
 def slurm_command(workdir, configfile=None, targets=()):
-    """The README's cluster command run in ``workdir`` on the small grid (or on ``configfile``; False:
-    config.yaml's own grid) for ``targets`` (none: the default target): the profile as a user gets it, plus
+    """The guide's cluster command (docs/guide/cluster.md) run in ``workdir`` on the small grid (or on
+    ``configfile``; False: config.yaml's own grid) for ``targets`` (none: the default target): the profile as a user gets it, plus
     the test's faster status polls."""
     extra = ["--configfile", str(configfile or SMALL)] if configfile is not False else []
     return [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--profile", str(ROOT / "profiles" / "slurm"),

@@ -271,8 +271,8 @@ def test_report_and_rerun_of_one_scenario(small_runs, tmp_path):
     # every caption renders: no reST error in the report (a |x| in a caption is a substitution reference)
     html = (d / "results/report.html").read_text(errors="replace")
     assert "Undefined substitution" not in html + r.stderr and "seed paper" not in html
-    # one scenario's file reruns that scenario alone (README): a monitored one (its history rewritten too)
-    # and one of rule dynamics, each one job of the prepared model's run
+    # one scenario's file reruns that scenario alone (docs/guide/reproduce.md): a monitored one (its history
+    # rewritten too) and one of rule dynamics, each one job of the prepared model's run
     for target, rule in (("results/runs/v400_lam0.632_s0.parquet", "dynamics_monitored"),
                          ("results/runs/v200_lam0.99_s0.parquet", "dynamics")):
         before = (d / target).read_bytes()
@@ -300,8 +300,8 @@ def test_package_sources_are_inputs_of_the_rules_that_import_them(small_runs):
 
 
 def test_a_killed_run_resumes_to_the_same_bytes(small_runs, tmp_path):
-    """README "Resuming an interrupted run": SIGKILL a run part-way (Snakemake and every job with it, as a
-    lost node or an out-of-memory kill would), then `--unlock` and the same command with
+    """Resuming an interrupted run (docs/guide/reproduce.md): SIGKILL a run part-way (Snakemake and every job
+    with it, as a lost node or an out-of-memory kill would), then `--unlock` and the same command with
     `--rerun-incomplete`: the files are byte-identical to the uninterrupted -j2 run's.  The run is the
     per-scenario stages of four scenarios (two irregularity samples, each a dynamics job of six speeds),
     killed once the first dynamics job has written its first speed's file."""

@@ -1,7 +1,7 @@
 # The frequency diagnosis: which frequencies make the foundation stress at each speed.  The model's own
 # moving-roughness transfer from irregularity to subgrade stress and wheel force (vtdaf.model.diagnosis), the
 # spectra of the grid's monitored histories at λ = 0.632, seed 0, and the natural and passing frequencies
-# with the band the irregularity excites.  Speeds: vtdaf.model.diagnosis.DIAGNOSIS_SPEEDS_KMH on the grid.
+# with the band the irregularity excites.  Speeds: vtdaf.model.naming.DIAGNOSIS_SPEEDS_KMH on the grid.
 # Three jobs, so that each stays under 300 MB of peak RSS: the model's two tables (the model and its complex
 # solves, numba's kernels imported with it), the spectra (scipy.signal and the history tables) and the
 # figure (matplotlib).  On the paper's grid they peak at 265, 270 and 218 MB; one job making all of it took
