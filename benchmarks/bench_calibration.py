@@ -33,10 +33,10 @@ def make_targets(path: Path) -> None:
     import numpy as np
     import pandas as pd
 
-    from vtdaf.model.config import nested
+    from vtdaf.model.params import nested
     from vtdaf.calibration.predictions import predict
     from vtdaf.calibration.targets import Target
-    from vtdaf.model.config import load_config
+    from vtdaf.config import load_config
 
     template = [Target(i + 2, v, 0.632, None, None, q, 150.0, 0.0, 1.0) for i, (v, q) in enumerate(SPECS)]
     truth = predict(load_config(None, overrides=nested(TRUTH)), template, range(100, 103))

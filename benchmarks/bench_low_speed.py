@@ -34,7 +34,7 @@ import pandas as pd
 
 from vtdaf import io, tables
 from vtdaf import workflow_support as ws
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 from vtdaf.model.scenario import peaks_table
 from vtdaf.model.simulate import build_model, run_dynamic, run_quasi_static_track
 from vtdaf.stats.extremes import fit_gumbel_lsq

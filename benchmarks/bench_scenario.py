@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 from vtdaf.model.scenario import irregularity
 from vtdaf.model.simulate import build_model, quasi_static_reference, run_dynamic
 

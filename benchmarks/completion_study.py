@@ -56,7 +56,7 @@ def one_seed(args):
     from vtdaf.inspection.line_profile import record_spectrum, stretch_for_model
     from vtdaf.inspection.records import Record
     from vtdaf.model.irregularity import lambda_scale
-    from vtdaf.model.config import load_config
+    from vtdaf.config import load_config
     from vtdaf.model.simulate import build_model
     from vtdaf.stats.extremes import gumbel_ppf
     from vtdaf.stats.scenario_fit import run_on_profile

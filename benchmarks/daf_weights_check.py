@@ -54,15 +54,15 @@ def stress_at_front_bogie(model, run, fasteners):
 
 def setup():
     """The default config with the used fasteners monitored, its model and those fasteners."""
-    from vtdaf.model import config as model_config
+    from vtdaf import config as vc
     from vtdaf.model.simulate import build_model
 
-    m0 = build_model(model_config.load_config())
+    m0 = build_model(vc.load_config())
     daf = m0.daf_fasteners()
     x_c = m0.track.fastener_x[daf] - m0.car.front_bogie_offset_m - m0.x_centre0()
     used = daf[(x_c >= SETTLE_M) & (x_c <= m0.cfg.solver.run_length_m - 1.0)]
     # 5000 history rows: a sample every 0.6-0.8 ms (3.3-6 cm of travel), 4950 x 1786 columns
-    cfg = model_config.load_config(overrides={"solver": {"monitored_fasteners": [int(i) for i in used],
+    cfg = vc.load_config(overrides={"solver": {"monitored_fasteners": [int(i) for i in used],
                                                    "max_history_samples": 5000}})
     return cfg, build_model(cfg), used
 

@@ -22,7 +22,7 @@ from vtdaf import tables
 from vtdaf.inspection.design import design_daf, load_coefficients
 from vtdaf.inspection.management import lambda_of_management_value
 from vtdaf.model.critical_speed import track_critical_speed
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config.yaml"

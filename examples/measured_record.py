@@ -24,7 +24,7 @@ from pathlib import Path
 from vtdaf.inspection.design import design_at_lambda, load_coefficients
 from vtdaf.inspection.line_profile import profile_report, record_spectrum
 from vtdaf.inspection.records import read_record
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config.yaml"

@@ -3,7 +3,7 @@
 
 The car over one irregularity sample, and the DAF statistics of the result.
 
-Shows: reading the config (``vtdaf.model.config.load_config``, with optional overrides), building the
+Shows: reading the config (``vtdaf.config.load_config``, with optional overrides), building the
 vehicle-track model once (``vtdaf.model.simulate.build_model``) and running one scenario (v, λ, seed) with
 ``vtdaf.stats.scenario_fit.run_scenario``: irregularity sample, dynamic run, quasi-static reference σ₀, the
 DAF sample of paper Eq. 11 and its Gumbel fit.  This is what ``vtdaf scenario`` does (add ``--out DIR``
@@ -20,7 +20,7 @@ About 10 s on 2 cores; the first run in a fresh checkout also compiles the numba
 import argparse
 from pathlib import Path
 
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 from vtdaf.stats.scenario_fit import run_scenario
 from vtdaf.model.simulate import build_model
 from vtdaf.stats.extremes import gumbel_ppf

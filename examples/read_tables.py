@@ -26,7 +26,7 @@ import pyarrow.parquet as pq
 
 from vtdaf import io, tables
 from vtdaf import workflow_support as ws
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 
 CONFIG = Path(__file__).resolve().parents[1] / "config.yaml"
 

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vtdaf.model import config as model_config
+from vtdaf import config as vc
 from vtdaf.model import simulate as sim
 from vtdaf.model.kernels.explicit import run_kernel
 from vtdaf.model.kernels.layout import LOAD_VEHICLE, STATUS_OK, TRACK_FULL, State, output_arrays
@@ -43,7 +43,7 @@ def _engine_cfg(n_slabs=9, start_offset_m=22.0, run_length_m=24.0, **sections):
     solver = over.setdefault("solver", {})
     solver.setdefault("start_offset_m", start_offset_m)
     solver.setdefault("run_length_m", run_length_m)
-    return model_config.load_config(overrides=over)
+    return vc.load_config(overrides=over)
 
 
 def _kernel_run(model, v_kmh, duration_s, state, *, dt=1e-4, track_mode=TRACK_FULL,

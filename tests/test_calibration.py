@@ -21,7 +21,8 @@ from vtdaf.calibration import fit as cf
 from vtdaf.calibration.predictions import daf_stretch_m, predict
 from vtdaf.calibration.targets import Target, TargetError, read_targets
 from vtdaf.model.params import merge_overrides
-from vtdaf.model.config import load_config, nested
+from vtdaf.config import load_config
+from vtdaf.model.params import nested
 
 #: The small test track (tests/workflow_small.yaml's): 12 slabs, 68 m, a 42 m run.
 SMALL = {"track": {"n_slabs": 12}, "solver": {"run_length_m": 42.0, "start_offset_m": 22.0, "rail_modes": 108}}

@@ -23,12 +23,12 @@ import pandas as pd
 import pytest
 import yaml
 
-from vtdaf import workflow_config as wc
+from vtdaf import config as vc
 from vtdaf.calibration.fit import config_values
 from vtdaf.calibration.targets import read_targets, targets_hash
 from vtdaf.io import read_metadata, read_units
 from vtdaf.model.params import ConfigError
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 
 from workflow_helpers import SCHEMA, merge_config, needs_snakemake, snakemake
 
@@ -56,7 +56,7 @@ def _validated(*overs: dict) -> dict:
     config = yaml.safe_load((ROOT / "config.yaml").read_text())
     for over in overs:
         config = merge_config(config, over)
-    wc.validate_config(config, SCHEMA, basedir=ROOT)
+    vc.validate_config(config, SCHEMA, basedir=ROOT)
     return config
 
 
@@ -80,9 +80,9 @@ def test_the_default_calibration_section_validates_with_its_defaults(tmp_path, m
     cal = config["calibration"]
     assert cal == {"targets": "examples/calibration/targets.csv", "seeds": 3, "seed_sets": 0, "max_evaluations": 60,
                    "free": ["subgrade.stiffness_N_m2=1.0e8:3.0e8", "fastener.stiffness_N_m=2.0e7:6.0e7"]}
-    assert wc.site_path(cal["targets"], ROOT) == str(EXAMPLE)
-    model = wc.model_config(config)
-    free = wc.calibration_free(cal["free"], wc.calibration_make_cfg(model))
+    assert vc.site_path(cal["targets"], ROOT) == str(EXAMPLE)
+    model = vc.model_config(config)
+    free = vc.calibration_free(cal["free"], vc.calibration_make_cfg(model))
     assert [(f.key, f.low, f.high) for f in free] == [("subgrade.stiffness_N_m2", 1e8, 3e8),
                                                       ("fastener.stiffness_N_m", 2e7, 6e7)]
     # the defaults of the free keys lie inside their bounds: the calibration starts from the config
@@ -91,11 +91,11 @@ def test_the_default_calibration_section_validates_with_its_defaults(tmp_path, m
     # the section is the workflow's, not the model's: load_config passes it over
     assert model.config_hash() == load_config(ROOT / "config.yaml").config_hash()
     # the example's targets run over the shipped record (a path relative to the targets file)
-    assert wc.calibration_records(str(EXAMPLE)) == [str((ROOT / "examples/site/example_record.csv").resolve())]
+    assert vc.calibration_records(str(EXAMPLE)) == [str((ROOT / "examples/site/example_record.csv").resolve())]
     # make_cfg puts values over the workflow's model config, nothing else
-    cfg = wc.calibration_make_cfg(model)(TRUTH)
+    cfg = vc.calibration_make_cfg(model)(TRUTH)
     assert (cfg.subgrade.stiffness_N_m2, cfg.fastener.stiffness_N_m) == tuple(TRUTH.values())
-    assert wc.calibration_make_cfg(model)({}).config_hash() == model.config_hash()
+    assert vc.calibration_make_cfg(model)({}).config_hash() == model.config_hash()
 
 
 def _bad_targets(tmp_path, rows):
@@ -188,10 +188,10 @@ def test_the_shipped_targets_are_what_their_script_writes_and_say_they_are_synth
 MAKE_TARGETS = """
 import json, sys
 import pandas as pd
-from vtdaf.model.config import nested
+from vtdaf.model.params import nested
 from vtdaf.calibration.predictions import predict
 from vtdaf.calibration.targets import Target
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 
 config, small, out, specs, truth = sys.argv[1], sys.argv[2], sys.argv[3], json.loads(sys.argv[4]), json.loads(sys.argv[5])
 cfg = load_config(config, overlays=[small], overrides=nested(truth))
@@ -205,7 +205,7 @@ DIRECT = """
 import json, sys
 from vtdaf.calibration.predictions import predict
 from vtdaf.calibration.targets import read_targets
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 
 config, targets, seeds, *overlays = sys.argv[1:]
 cfg = load_config(config, overlays=overlays)
@@ -362,14 +362,14 @@ def test_calibrated_grid_dry_runs_the_grid_under_the_overlay_elsewhere(calibrati
     # the nested run it starts: this workflow's default target with the config as it stands and the overlay over
     # it, in results/calibration/grid (dry: the grid's jobs, none of them under the run's own results/)
     config = _validated(*(yaml.safe_load(Path(p).read_text()) for p in overlays))
-    grid_config = wc.calibrated_grid_config(config, ROOT)
+    grid_config = vc.calibrated_grid_config(config, ROOT)
     assert grid_config["calibration"]["targets"] == str(calibration_runs["targets"])
     assert grid_config["site"]["records"]["example_line"]["path"] == str(ROOT / "examples/site/example_record.csv")
-    directory = d / wc.CALIBRATED_GRID_DIR
+    directory = d / vc.CALIBRATED_GRID_DIR
     directory.mkdir(parents=True)
     (directory / "grid_config.yaml").write_text(yaml.safe_dump(grid_config))
     overlay = d / "results/calibration/overlay.yaml"
-    cmd = wc.calibrated_grid_command(ROOT / "Snakefile", wc.CALIBRATED_GRID_DIR,
+    cmd = vc.calibrated_grid_command(ROOT / "Snakefile", vc.CALIBRATED_GRID_DIR,
                                      [directory / "grid_config.yaml", overlay], 2, extra=["-n", "--quiet", "rules"])
     r = subprocess.run(cmd, capture_output=True, text=True, cwd=d, timeout=300)
     assert r.returncode == 0, r.stderr[-3000:]
@@ -377,7 +377,7 @@ def test_calibrated_grid_dry_runs_the_grid_under_the_overlay_elsewhere(calibrati
     assert int(counts["dynamics"]) + int(counts["dynamics_monitored"]) == 132 and counts["all"] == "1", counts
     assert not [rule for rule in counts if rule in CAL_RULES]
     # the nested run's model: the config's with the overlay's values (what the calibration's table names)
-    nested = wc.model_config(merge_config(grid_config, yaml.safe_load(overlay.read_text())))
+    nested = vc.model_config(merge_config(grid_config, yaml.safe_load(overlay.read_text())))
     assert nested.config_hash() == read_metadata(d / "results/calibration/estimates.parquet")["calibration"][
         "calibrated_config_hash"]
     assert sorted(p.name for p in (d / "results").iterdir()) == ["calibration", "run_manifest.json"]

@@ -54,7 +54,7 @@ import time
 import numpy as np
 import pytest
 
-from vtdaf.model import config as model_config
+from vtdaf import config as vc
 from vtdaf.model.daf_wavelengths import config_weights
 from vtdaf.model.irregularity import generate_profile, spectrum_options
 from vtdaf.model.simulate import build_model
@@ -110,11 +110,11 @@ def tolerance(w, se):
 @pytest.fixture(scope="module")
 def study():
     t0 = time.perf_counter()
-    cfg0 = model_config.load_config(overrides=SMALL)
+    cfg0 = vc.load_config(overrides=SMALL)
     m0 = build_model(cfg0)
     x_c = m0.track.fastener_x - m0.car.front_bogie_offset_m - m0.x_centre0()
     used = np.flatnonzero((x_c >= SETTLE_M) & (x_c <= cfg0.solver.run_length_m - 1.0))
-    cfg = model_config.load_config(overrides={**SMALL, "solver": {**SMALL["solver"],
+    cfg = vc.load_config(overrides={**SMALL, "solver": {**SMALL["solver"],
                                                             "monitored_fasteners": [int(i) for i in used]}})
     model = build_model(cfg)
     _, band, weights = config_weights(cfg, SPEEDS_KMH, model)

@@ -11,7 +11,7 @@ from vtdaf.inspection import management as mg
 from vtdaf.stats import predictor_curves as pc
 from vtdaf.stats import predictor_distributions as pdist
 from vtdaf.model.params import from_dict
-from vtdaf.model.config import reading_summary
+from vtdaf.config import reading_summary
 
 PAPER = pc.PredictorCoefficients.paper()
 

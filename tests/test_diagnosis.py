@@ -17,7 +17,7 @@ from vtdaf.model import history_spectra as hs
 from vtdaf.model import sine_response as sr
 from vtdaf import io, tables
 from vtdaf.model import params
-from vtdaf.model import config as model_config
+from vtdaf import config as vc
 from vtdaf.model.kernels.layout import VEH_G_HERTZ, VEH_MW
 from vtdaf.model.simulate import build_model, run_dynamic
 from vtdaf.model.system import rail_load_vector, static_solve, subgrade_stress_readout
@@ -25,7 +25,7 @@ from vtdaf.model.vehicle import hertz_stiffness, suspension_matrices, uncoupled_
 
 
 def _small_model(**solver):
-    return build_model(model_config.load_config(overrides={
+    return build_model(vc.load_config(overrides={
         "track": {"n_slabs": 12}, "solver": {"start_offset_m": 22.0, "run_length_m": 24.0, **solver}}))
 
 
@@ -36,7 +36,7 @@ def small():
 
 @pytest.fixture(scope="module")
 def paper():
-    return build_model(model_config.load_config())
+    return build_model(vc.load_config())
 
 
 # --------------------------------------------------------------------------- the frequency solve
@@ -238,10 +238,10 @@ def test_spectra_of_a_sinusoid_on_a_trend():
 
 
 def test_irregularity_band_maps_an_open_band_to_four_samples():
-    ir = model_config.load_config(overrides={"irregularity": {"wavelength_min_m": 2.0}}).irregularity
+    ir = vc.load_config(overrides={"irregularity": {"wavelength_min_m": 2.0}}).irregularity
     assert dg.irregularity_band_m(ir) == (2.0, 200.0)
     try:
-        ir = model_config.load_config(overrides={"irregularity": {"wavelength_min_m": 0.0, "dx_m": 0.025}}).irregularity
+        ir = vc.load_config(overrides={"irregularity": {"wavelength_min_m": 0.0, "dx_m": 0.025}}).irregularity
     except params.ConfigError:
         pytest.skip("this config does not take wavelength_min_m = 0")
     assert dg.irregularity_band_m(ir) == (pytest.approx(0.1), 200.0)

@@ -14,7 +14,7 @@ from scipy import integrate
 from vtdaf.inspection import effective_lambda as el
 from vtdaf.inspection import lambda_fit as lf
 from vtdaf.model import daf_wavelengths as dw
-from vtdaf.model import config as model_config
+from vtdaf import config as vc
 from vtdaf.model import frequency_response
 from vtdaf.model.irregularity import mean_psd
 from vtdaf.model.simulate import build_model
@@ -31,7 +31,7 @@ FULL_BAND = (0.1, 200.0)
 
 @pytest.fixture(scope="module")
 def model():
-    return build_model(model_config.load_config(overrides=SMALL))
+    return build_model(vc.load_config(overrides=SMALL))
 
 
 @pytest.fixture(scope="module")
@@ -260,7 +260,7 @@ def test_profile_and_predict_give_lambda_for_the_daf_at_each_speed(two_level_rec
     code, out, err = _main(capsys, "profile", two_level_record, "--speed", 250, "--speed", 350, "--json", *args)
     assert code == 0, err
     d = json.loads(out)
-    cfg = model_config.load_config(overrides=SMALL)
+    cfg = vc.load_config(overrides=SMALL)
     spec = load_record(two_level_record, cfg, CAR_BAND, unit="mm")
     lib = record_effective_lambdas(spec, cfg, [250.0, 350.0])
     assert [e["lam"] for e in d["effective"]] == [e.lam for e in lib]

@@ -35,7 +35,7 @@ def scenario_in_a_process(v_kmh: float, lam: float, seed: int) -> dict:
     threaded BLAS sums round differently in the last digits: two processes alike give the same bits."""
     code = f"""
 import json
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 from vtdaf.model.simulate import build_model
 from vtdaf.stats.scenario_fit import run_scenario
 
@@ -66,7 +66,7 @@ def check_one_scenario(out: str, tmp_path) -> None:
 
 def check_design_daf(out: str, tmp_path) -> None:
     from vtdaf.inspection.management import lambda_of_management_value
-    from vtdaf.model.config import load_config
+    from vtdaf.config import load_config
     from vtdaf.stats import predictor_curves as pc
     from vtdaf.stats import predictor_distributions as pdist
 
@@ -91,7 +91,7 @@ def check_design_daf(out: str, tmp_path) -> None:
 
 
 def check_read_tables(out: str, tmp_path) -> None:
-    from vtdaf.model.config import load_config
+    from vtdaf.config import load_config
     from vtdaf.model.scenario import irregularity
 
     cfg = load_config(CONFIG)
@@ -121,7 +121,7 @@ def check_measured_record(out: str, tmp_path) -> None:
     from vtdaf.inspection.lambda_fit import estimate, tapered_periodogram
     from vtdaf.inspection.line_profile import record_spectrum
     from vtdaf.inspection.records import read_record
-    from vtdaf.model.config import load_config
+    from vtdaf.config import load_config
 
     spec = record_spectrum(read_record(REPO / "examples/site/example_record.csv"), load_config(CONFIG))
     est = estimate(tapered_periodogram(spec.z_m, spec.record.dx_m), spec.model_psd, spec.band_m)

@@ -19,11 +19,11 @@ ALLOWED = {
     "inspection": {"paper", "io", "top", "tables", "model", "stats"},
     "calibration": {"paper", "io", "top", "tables", "model", "stats", "inspection"},
     "figures": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration"},
-    "cli": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures"},
+    "cli": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures", "config"},
     "__main__": {"cli"},
-    "workflow_config": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration"},
+    "config": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration"},
     "workflow_support": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures",
-                         "workflow_config"},
+                         "config"},
     "workflow_imports": set(),
 }
 
@@ -88,8 +88,7 @@ def test_each_module_imports_only_the_rooms_below_it(module):
 
 def test_no_library_module_imports_the_workflow_glue_or_the_command_line():
     users = sorted(m for m, deps in GRAPH.items()
-                   if {"vtdaf.workflow_support", "vtdaf.workflow_config", "vtdaf.cli"} & deps
-                   and m not in ("vtdaf.__main__", "vtdaf.workflow_support"))
+                   if {"vtdaf.workflow_support", "vtdaf.cli"} & deps and m not in ("vtdaf.__main__",))
     assert users == []
 
 

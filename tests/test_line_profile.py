@@ -15,7 +15,7 @@ from vtdaf import cli, tables
 from vtdaf.inspection import line_profile as lp
 from vtdaf.inspection.design import design_daf, load_coefficients
 from vtdaf.model.irregularity import generate_profile
-from vtdaf.model.config import load_config, reading_summary
+from vtdaf.config import load_config, reading_summary
 
 DX = 0.25
 

@@ -6,7 +6,7 @@ import pytest
 
 from vtdaf.model.params import ConfigError, from_dict
 from vtdaf.model.physical_checks import check_physical, static_wheel_load_N
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 

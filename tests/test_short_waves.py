@@ -19,7 +19,7 @@ from vtdaf.cli import main
 from vtdaf.inspection import short_waves as sw
 from vtdaf.inspection.line_profile import record_spectrum, stretch_for_model
 from vtdaf.inspection.records import Record, band_limited_resample
-from vtdaf.model import config as model_config
+from vtdaf import config as vc
 from vtdaf.model.irregularity import lambda_scale, mean_psd
 from vtdaf.model.simulate import build_model
 from vtdaf.stats.extremes import gumbel_ppf
@@ -37,7 +37,7 @@ FINE_DX = 0.025
 
 @pytest.fixture(scope="module")
 def cfg():
-    return model_config.load_config(overrides=SMALL)
+    return vc.load_config(overrides=SMALL)
 
 
 def car_record(z_fine, dx_fine, band_m, order):

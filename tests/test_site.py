@@ -19,11 +19,11 @@ import pandas as pd
 import pytest
 import yaml
 
-from vtdaf import workflow_config as wc
+from vtdaf import config as vc
 from vtdaf.inspection import site
 from vtdaf.io import read_metadata, read_units
 from vtdaf.model.params import ConfigError
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 
 from workflow_helpers import SCHEMA, merge_config, needs_snakemake, snakemake
 
@@ -41,7 +41,7 @@ LAM_FIRST, LAM_SECOND, JOIN_FROM_M, JOIN_TO_M = 0.6, 0.95, 1450.0, 1550.0
 
 def _validated(over: dict) -> dict:
     config = merge_config(yaml.safe_load((ROOT / "config.yaml").read_text()), over)
-    wc.validate_config(config, SCHEMA, basedir=ROOT)
+    vc.validate_config(config, SCHEMA, basedir=ROOT)
     return config
 
 
@@ -55,14 +55,14 @@ def test_the_default_site_section_validates_with_its_defaults_filled_in(tmp_path
                      "unit": "mm", "band_m": None, "filter": True, "second_z_column": None,
                      "recording_filter": "none", "short_record": None}
     assert config["site"]["short_waves"] == {"enabled": False, "level": "octave", "realisations": 1, "seed": 0}
-    assert wc.site_path(entry["path"], ROOT) == str(ROOT / entry["path"])
-    assert wc.site_records(config) == ["example_line"]
+    assert vc.site_path(entry["path"], ROOT) == str(ROOT / entry["path"])
+    assert vc.site_records(config) == ["example_line"]
     assert config["site"]["speeds_kmh"] == [250, 350] and config["site"]["coefficients"] == "fitted"
     # a record given only by its path gets every default
     config = _validated({"site": {"records": {"other": {"path": str(RECORD)}}, "run": ["other"]}})
-    assert config["site"]["records"]["other"]["unit"] == "mm" and wc.site_records(config) == ["other"]
+    assert config["site"]["records"]["other"]["unit"] == "mm" and vc.site_records(config) == ["other"]
     # the model sections are what they are without the site section (load_config passes it over)
-    assert wc.model_config(config).config_hash() == load_config(ROOT / "config.yaml").config_hash()
+    assert vc.model_config(config).config_hash() == load_config(ROOT / "config.yaml").config_hash()
 
 
 @pytest.mark.parametrize("over, key, words", [
@@ -225,7 +225,7 @@ import sys
 import numpy as np
 from vtdaf.inspection.line_profile import record_spectrum, stretch_for_model
 from vtdaf.inspection.records import read_record
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 from vtdaf.model.simulate import build_model
 from vtdaf.stats.scenario_fit import run_on_profile
 
@@ -394,7 +394,7 @@ def test_the_default_target_runs_no_site_rule(tmp_path):
 DIRECT_ETA = """
 import sys
 import numpy as np
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 from vtdaf.model.simulate import build_model
 from vtdaf.stats.scenario_fit import run_on_profile
 

@@ -8,7 +8,7 @@ from vtdaf import paper
 from vtdaf.model import irregularity as irr
 from vtdaf.model import spectra
 from vtdaf.model.params import ConfigError, from_dict
-from vtdaf.model.config import reading_summary
+from vtdaf.config import reading_summary
 from vtdaf.model.scenario import irregularity
 
 

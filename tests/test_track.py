@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from vtdaf.model import config as model_config
+from vtdaf import config as vc
 from vtdaf.model import simulate as sim
 from vtdaf.model.prepared import SimulationError
 from vtdaf.model import system as sy
@@ -22,7 +22,7 @@ W = 69.45e3  # static wheel load per rail [N] (Table 1: 138.9 kN per axle)
 
 
 def _cfg(n_slabs, start_offset_m, run_length_m, **solver):
-    return model_config.load_config(overrides={
+    return vc.load_config(overrides={
         "track": {"n_slabs": n_slabs, "base_continuity": "continuous"},
         "solver": {"start_offset_m": start_offset_m, "run_length_m": run_length_m, **solver}})
 
@@ -78,11 +78,11 @@ def test_mode_count_follows_characteristic_length():
     ei_b = 0.5 * 3.25e10 * 3.1 * 0.3**3 / 12
     assert trk.characteristic_length_m(ei_b, 1.7e8) == pytest.approx(1.27792, rel=1e-5)
     assert trk.build_track(_cfg(54, 43.09, 220.0)).chi_f.shape[1] == 480
-    whole = model_config.load_config(overrides={"track": {"base_continuity": "continuous", "layer_values": "whole_track"}})
+    whole = vc.load_config(overrides={"track": {"base_continuity": "continuous", "layer_values": "whole_track"}})
     assert trk.build_track(whole).chi_f.shape[1] == 403
     assert trk.build_track(_cfg(54, 43.09, 220.0, continuous_base_modes=123)).chi_f.shape[1] == 123
     # the jointed default keeps its 18 free-free FE modes per base
-    jointed = trk.build_track(model_config.load_config())
+    jointed = trk.build_track(vc.load_config())
     assert isinstance(jointed.base_modes, trk.BeamModes) and jointed.chi_f.shape == (486, 18)
 
 
@@ -180,7 +180,7 @@ def test_active_window_on_one_base_paper_track():
 
     from vtdaf.model.scenario import irregularity
 
-    cfg = model_config.load_config(overrides={"track": {"base_continuity": "continuous"},
+    cfg = vc.load_config(overrides={"track": {"base_continuity": "continuous"},
                                         "solver": {"run_length_m": 36.0, "start_offset_m": 140.0}})
     model = sim.build_model(cfg)
     _, eta = irregularity(cfg, model.track.length_m, 0.99, 1)
@@ -204,7 +204,7 @@ def test_stable_time_step_includes_the_base_modes():
     base mode 1.2 kHz) the rail still governs and the limit is the jointed track's (1.81e-4 s); with 200
     modes the highest base mode, omega^2 = EI_b (200 pi / L)^4 / m_b + (k_s + k_f) / m_b (Lanczos finds it
     within 1 %), governs and the limit drops to Zhai's 2 / omega (x safety 0.95, within 3 %)."""
-    jointed = sim.build_model(model_config.load_config(overrides={"track": {"n_slabs": 9},
+    jointed = sim.build_model(vc.load_config(overrides={"track": {"n_slabs": 9},
                                                             "solver": {"start_offset_m": 22.0, "run_length_m": 24.0}}))
     derived = sim.build_model(_cfg(9, 22.0, 24.0))
     lim_j = jointed.stability(TRACK_FULL, with_car=False)

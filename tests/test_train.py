@@ -18,7 +18,7 @@ import pytest
 from vtdaf.model import analytical
 from vtdaf.model import simulate as sim
 from vtdaf.model.prepared import SimulationError
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 from vtdaf.model.daf import passage_frame
 from vtdaf.model.scenario import irregularity
 from vtdaf.model.track import laminated_track_properties

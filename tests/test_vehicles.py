@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from vtdaf.model.config import parse_set
+from vtdaf.config import parse_set
 from vtdaf.model import vehicles
 from vtdaf.model.params import SPEC, ConfigError, defaults, from_dict, merge_overrides, train_track
 from vtdaf.model.physical_checks import check_physical
-from vtdaf.model.config import load_config
+from vtdaf.config import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -217,7 +217,7 @@ def test_cli_refuses_with_exit_2(tmp_path, setting, fragment):
 
 def test_the_reading_names_another_preset_not_its_keys():
     """A run's reading line names the vehicle preset, not its values as readings of Table 1."""
-    from vtdaf.model.config import reading_summary
+    from vtdaf.config import reading_summary
 
     assert reading_summary(from_dict()).endswith("; default reading")
     line = reading_summary(from_dict({"vehicle": {"preset": "crh2"}}))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from vtdaf import workflow_config as wc
+from vtdaf import config as vc
 from vtdaf.io import read_metadata, read_units
 from vtdaf.model.params import SPEC
 from vtdaf.model import naming
@@ -98,7 +98,7 @@ def test_run_5kmh_reference_reuses_the_grid_runs(tmp_path):
 
 
 def test_model_schema_is_generated_from_spec():
-    schema = wc.config_schema(ROOT / "workflow/schemas/config.schema.yaml")
+    schema = vc.config_schema(ROOT / "workflow/schemas/config.schema.yaml")
     for sec, keys in SPEC.items():
         assert set(schema["properties"][sec]["properties"]) == set(keys)
         for key, p in keys.items():
@@ -223,7 +223,7 @@ def test_vector_formats_are_written_beside_the_same_pngs(small_runs, tmp_path):
 
 def test_every_parquet_has_metadata_and_units(small_runs):
     from vtdaf import __version__
-    from vtdaf.model.config import load_config
+    from vtdaf.config import load_config
 
     files = sorted((small_runs["2"] / "results").rglob("*.parquet"))
     assert len(files) > 100

@@ -44,15 +44,15 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _config(args):
-    """The command's config and the file it came from (:func:`vtdaf.model.config.layered_config`)."""
-    from vtdaf.model.config import layered_config
+    """The command's config and the file it came from (:func:`vtdaf.config.layered_config`)."""
+    from vtdaf.config import layered_config
 
     return layered_config(args.config, args.configfile, args.set)
 
 
 def _config_source(cfg, path, args) -> dict:
-    """The ``config`` entry of a command's JSON (:func:`vtdaf.model.config.config_source`)."""
-    from vtdaf.model.config import config_source
+    """The ``config`` entry of a command's JSON (:func:`vtdaf.config.config_source`)."""
+    from vtdaf.config import config_source
 
     return config_source(cfg, path, args.configfile or (), args.set or ())
 
@@ -193,7 +193,7 @@ def _say_notes(spec, log) -> None:
 def _cmd_scenario(args) -> int:
     from vtdaf import io
     from vtdaf.model.physical_checks import check_physical
-    from vtdaf.model.config import reading_summary
+    from vtdaf.config import reading_summary
     from vtdaf.model.scenario import history_table, peaks_table, scenario_id
     from vtdaf.model.naming import check_scenario
     from vtdaf.model.simulate import build_model
@@ -384,7 +384,7 @@ def _parse_management(text: str) -> tuple[str, float]:
 
 def _cmd_predict(args) -> int:
     from vtdaf.model.critical_speed import track_critical_speed
-    from vtdaf.model.config import reading_summary
+    from vtdaf.config import reading_summary
     from vtdaf.inspection.design import (
         check_lam,
         check_lam_range,
@@ -445,7 +445,7 @@ def _predict_profile(args, speeds, p, coef, cfg, path, source) -> int:
     DAF at that speed (default) or the whole band's, the other printed beside it."""
     from vtdaf.inspection.design import design_on_record
     from vtdaf.model.critical_speed import track_critical_speed
-    from vtdaf.model.config import reading_summary
+    from vtdaf.config import reading_summary
 
     _check_level(args)
     spec = _record(args, cfg, args.profile, fitted=True)
@@ -481,9 +481,9 @@ def _predict_profile(args, speeds, p, coef, cfg, path, source) -> int:
 
 
 def calibration_config(args):
-    """``make_cfg(values)`` for a calibration (:func:`vtdaf.model.config.config_maker`), the config itself and
+    """``make_cfg(values)`` for a calibration (:func:`vtdaf.config.config_maker`), the config itself and
     its path."""
-    from vtdaf.model.config import config_maker
+    from vtdaf.config import config_maker
 
     cfg, path = _config(args)
     return config_maker(path, args.configfile, args.set), cfg, path

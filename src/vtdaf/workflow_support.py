@@ -1,6 +1,6 @@
 """What the Snakemake workflow's scripts need from vtdaf beyond the science: the scenario grid, the set-up of
 every script, small adapters between the per-stage Parquet tables and the library, and the run manifest.
-The workflow's config (its schema and the checks of its sections) is :mod:`vtdaf.workflow_config`.
+The workflow's config (its schema and the checks of its sections) is :mod:`vtdaf.config`.
 
 This module imports neither numba nor matplotlib at import time: a script sets ``NUMBA_NUM_THREADS``
 (:func:`start_script`) before anything compiled is loaded.
@@ -17,7 +17,7 @@ from pathlib import Path
 from vtdaf import tables
 from vtdaf.model.naming import check_scenario, number_name, scenario_id
 from vtdaf.model.params import ModelConfig
-from vtdaf.workflow_config import model_config
+from vtdaf.config import model_config
 
 # --- the scenario grid: its file names are vtdaf.model.naming's (light, no numba) ----------------------
 
@@ -251,7 +251,7 @@ def write_run_manifest(config: dict, path, repo_dir) -> Path:
 
     from vtdaf import __version__
     from vtdaf.io import atomic_write
-    from vtdaf.model.config import reading_summary
+    from vtdaf.config import reading_summary
 
     def git(*args):
         try:

@@ -15,10 +15,10 @@ rule calibrate:
         records=CAL_RECORDS,
         sources=sources_of("calibration.py"),
     output:
-        overlay=f"{wc.CALIBRATION_DIR}/overlay.yaml",
-        residuals=f"{wc.CALIBRATION_DIR}/residuals.parquet",
-        residuals_csv=f"{wc.CALIBRATION_DIR}/residuals.csv",
-        estimates=f"{wc.CALIBRATION_DIR}/estimates.parquet",
+        overlay=f"{vc.CALIBRATION_DIR}/overlay.yaml",
+        residuals=f"{vc.CALIBRATION_DIR}/residuals.parquet",
+        residuals_csv=f"{vc.CALIBRATION_DIR}/residuals.csv",
+        estimates=f"{vc.CALIBRATION_DIR}/estimates.parquet",
     params:
         config_hash=CONFIG_HASH,
         calibration=CAL,
@@ -64,9 +64,9 @@ rule calibrated_grid:
     input:
         overlay=rules.calibrate.output.overlay,
     params:
-        config=lambda wildcards: wc.calibrated_grid_config(config, workflow.basedir),
+        config=lambda wildcards: vc.calibrated_grid_config(config, workflow.basedir),
         snakefile=workflow.main_snakefile,
-        directory=wc.CALIBRATED_GRID_DIR,
+        directory=vc.CALIBRATED_GRID_DIR,
     log:
         "logs/calibration/grid.log",
     threads: 1024

@@ -4,14 +4,14 @@ from pathlib import Path
 
 from vtdaf import tables
 from vtdaf import workflow_support as ws
-from vtdaf import workflow_config as wc
+from vtdaf import config as vc
 from vtdaf.model.params import ConfigError
 from vtdaf.workflow_imports import script_sources
 
 # Validate before anything else is defined. An unknown key, a value out of range, a duplicate speed or λ
 # stops here with one line naming the key.
 try:
-    MODEL = wc.validate_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml",
+    MODEL = vc.validate_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml",
                                basedir=workflow.basedir)
 except ConfigError as exc:
     sys.exit(f"vtdaf config error: {exc}")
@@ -115,7 +115,7 @@ from vtdaf.stats import sensitivity as sens
 
 SENS = config["sensitivity"]
 try:
-    SENS_MODELS = sens.validate(MODEL.to_dict(), SENS)
+    SENS_MODELS = vc.validate_sensitivity(MODEL, SENS)
 except ConfigError as exc:
     sys.exit(f"vtdaf config error: {exc}")
 SENS_JOBS = {name: sens.design_jobs(sens.variant_design(SENS, name)) for name in SENS_MODELS}
@@ -138,7 +138,7 @@ def sensitivity_description(wildcards):
 
 # --- your own line: measured records (workflow/rules/site.smk; snakemake -j2 site, not part of `all`) ---
 SITE = config["site"]
-SITE_RECORDS = wc.site_records(config)
+SITE_RECORDS = vc.site_records(config)
 SITE_SPEEDS = [float(v) for v in SITE["speeds_kmh"]]
 SITE_SHORT_WAVES = SITE["short_waves"]
 SITE_FIGURE = "results/site/{record}/design_daf"
@@ -147,7 +147,7 @@ SITE_FIGURE = "results/site/{record}/design_daf"
 def site_record_file(wildcards):
     """The record file of ``wildcards.record`` (validated to exist: in the working directory, else in the
     workflow's)."""
-    return wc.site_path(SITE["records"][wildcards.record]["path"], workflow.basedir)
+    return vc.site_path(SITE["records"][wildcards.record]["path"], workflow.basedir)
 
 
 def site_record_entry(wildcards):
@@ -192,7 +192,7 @@ def site_short_record_file(wildcards):
     short = SITE["records"][wildcards.record].get("short_record")
     if not SITE_SHORT_WAVES["enabled"] or not short:
         return []
-    return [wc.site_path(short["path"], workflow.basedir)]
+    return [vc.site_path(short["path"], workflow.basedir)]
 
 
 def site_coefficients_input(wildcards):
@@ -200,7 +200,7 @@ def site_coefficients_input(wildcards):
     coef = SITE["coefficients"]
     if coef == "paper":
         return []
-    return [tables.PREDICTOR_COEFFICIENTS.under() if coef == "fitted" else wc.site_path(coef, workflow.basedir)]
+    return [tables.PREDICTOR_COEFFICIENTS.under() if coef == "fitted" else vc.site_path(coef, workflow.basedir)]
 
 
 def site_vector_figures():
@@ -217,16 +217,16 @@ def site_outputs():
 
 # --- calibration (workflow/rules/calibration.smk; snakemake -j2 calibration, not part of `all`) ---
 CAL = config["calibration"]
-CAL_TARGETS = wc.site_path(CAL["targets"], workflow.basedir)  # validated to exist
+CAL_TARGETS = vc.site_path(CAL["targets"], workflow.basedir)  # validated to exist
 # the measured records the targets' passages run over, if any (inputs of the calibration: a changed record reruns it)
-CAL_RECORDS = wc.calibration_records(CAL_TARGETS)
-CAL_FIGURE = f"{wc.CALIBRATION_DIR}/targets"
+CAL_RECORDS = vc.calibration_records(CAL_TARGETS)
+CAL_FIGURE = f"{vc.CALIBRATION_DIR}/targets"
 
 
 def calibration_outputs():
     """What the calibration target makes: the overlay, the residual and estimate tables, the figure (every
     format of figures.formats)."""
-    return [f"{wc.CALIBRATION_DIR}/{name}" for name in ("overlay.yaml", "residuals.parquet", "residuals.csv",
+    return [f"{vc.CALIBRATION_DIR}/{name}" for name in ("overlay.yaml", "residuals.parquet", "residuals.csv",
                                                         "estimates.parquet")] + \
         [f"{CAL_FIGURE}.{ext}" for ext in FIG["formats"]]
 

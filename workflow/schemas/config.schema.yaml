@@ -1,5 +1,5 @@
 # JSON Schema of config.yaml: the workflow's own sections, written by hand.
-# The model sections (vehicle, rail, ..., daf) are NOT written here: vtdaf.workflow_config.config_schema()
+# The model sections (vehicle, rail, ..., daf) are NOT written here: vtdaf.config.config_schema()
 # generates them from vtdaf.model.params.SPEC (units, ranges, choices, defaults) and adds them to this schema,
 # so that the workflow's validation and vtdaf.model.params.load_config can never drift apart.
 $schema: "https://json-schema.org/draft/2020-12/schema"

@@ -2,8 +2,7 @@
 own working directory (results/calibration/grid; its log is this rule's): the config as it stands written
 there with its file paths made absolute, the overlay put over it."""
 from vtdaf import workflow_support as ws
-from vtdaf import workflow_config as wc
-
+from vtdaf import config as vc
 ws.start_script(snakemake)
 import shlex
 import subprocess
@@ -21,7 +20,7 @@ text = ("# The workflow config of `snakemake calibrated_grid` (the config as it 
         f"# the nested run puts {snakemake.input.overlay} over it.\n"
         + yaml.safe_dump(snakemake.params.config, sort_keys=True))
 io.atomic_write(grid_config, lambda tmp: Path(tmp).write_text(text))
-cmd = wc.calibrated_grid_command(snakemake.params.snakefile, directory, [grid_config, snakemake.input.overlay],
+cmd = vc.calibrated_grid_command(snakemake.params.snakefile, directory, [grid_config, snakemake.input.overlay],
                                  snakemake.threads)
 print(f"vtdaf: the calibrated grid: {shlex.join(cmd)}", file=sys.stderr, flush=True)
 sys.exit(subprocess.run(cmd, stdout=sys.stderr, stderr=subprocess.STDOUT).returncode)

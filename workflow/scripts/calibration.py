@@ -1,8 +1,7 @@
 """Calibration 1: the free keys of config `calibration.free` fitted to the targets (vtdaf.calibration.fit.calibrate,
 a line per model evaluation in the log), written as a config overlay, a residual table and an estimate table."""
 from vtdaf import workflow_support as ws
-from vtdaf import workflow_config as wc
-
+from vtdaf import config as vc
 cfg = ws.start_script(snakemake)
 import sys
 from pathlib import Path
@@ -13,8 +12,8 @@ from vtdaf.model.simulate import build_model
 
 cal = snakemake.params.calibration
 path = snakemake.input.targets
-make_cfg = wc.calibration_make_cfg(cfg)
-free = wc.calibration_free(cal["free"], make_cfg)
+make_cfg = vc.calibration_make_cfg(cfg)
+free = vc.calibration_free(cal["free"], make_cfg)
 # every row checked again, now with the stretch the car passes whole (the model built once)
 targets = tg.read_targets(path, predictions.daf_stretch_m(build_model(cfg)))
 base = fit.config_values(cfg, [f.key for f in free])

@@ -4,7 +4,7 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 from vtdaf import io, tables
 from vtdaf.figures.reproduction import fig_surface_speed
-from vtdaf.model.config import reading_summary
+from vtdaf.config import reading_summary
 
 fig_surface_speed(io.read_table(snakemake.input.cells, tables.SURFACE_CELLS), ws.figure_paths(snakemake),
                           label=reading_summary(cfg))

@@ -6,7 +6,7 @@ from vtdaf import workflow_support as ws
 cfg = ws.start_script(snakemake)
 from vtdaf import io, tables
 from vtdaf.stats import comparison, fidelity
-from vtdaf.model.config import reading_summary
+from vtdaf.config import reading_summary
 
 inp = snakemake.input
 df, units = comparison.paper_comparison(

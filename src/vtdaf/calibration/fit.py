@@ -37,7 +37,7 @@ import numpy as np
 
 from vtdaf.calibration.predictions import Predictions, RecordCache, predict
 from vtdaf.calibration.targets import Target
-from vtdaf.model.config import nested
+from vtdaf.model.params import nested
 
 __all__ = ["FreeKey", "config_values", "parse_free", "CalibrationResult", "calibrate", "RESIDUAL_WARN_SD"]
 
@@ -87,7 +87,7 @@ def config_values(cfg, keys) -> dict[str, float]:
 def parse_free(text: str, make_cfg) -> FreeKey:
     """``KEY=LOW:HIGH`` of ``--free``, checked: the key exists and is a real number, LOW < HIGH, and the
     config accepts both bounds (``make_cfg(values)`` builds a config with ``{"sec.key": value}``)."""
-    from vtdaf.model.config import config_key
+    from vtdaf.model.params import config_key
     from vtdaf.model.params import SPEC, ConfigError
 
     key, sep, rng = text.partition("=")

@@ -561,3 +561,22 @@ def train_track(cfg_or_values: ModelConfig | dict | None, cars: int) -> tuple[in
     n_slabs = max(bases * per_base, SPEC["track"]["n_slabs"].minimum)
     n_slabs = per_base * math.ceil(n_slabs / per_base)
     return int(n_slabs), (n_slabs * get("slab", "pitch_m") - run) / 2.0
+
+
+def config_key(key: str, label: str = "") -> tuple[str, str]:
+    """``"section.key"`` split into its section and name, checked against :data:`vtdaf.model.params.SPEC`:
+    ConfigError (prefixed with ``label``) naming the keys of the section, or the sections, otherwise."""
+    sec, _, name = key.partition(".")
+    if sec not in SPEC or name not in SPEC[sec]:
+        known = f"; allowed in {sec}: {', '.join(SPEC[sec])}" if sec in SPEC else f"; sections: {', '.join(SPEC)}"
+        raise ConfigError(f"{label}{key}: no such config key{known}")
+    return sec, name
+
+
+def nested(values: dict) -> dict:
+    """``{"sec.key": v}`` as ``{"sec": {"key": v}}`` (the form of config overrides)."""
+    out: dict = {}
+    for k, v in values.items():
+        sec, name = k.split(".", 1)
+        out.setdefault(sec, {})[name] = v
+    return out
