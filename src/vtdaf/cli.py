@@ -194,7 +194,7 @@ def _cmd_scenario(args) -> int:
     from vtdaf import io
     from vtdaf.model.physical_checks import check_physical
     from vtdaf.config import reading_summary
-    from vtdaf.model.scenario import history_table, peaks_table, scenario_id
+    from vtdaf.model.scenario import scenario_id
     from vtdaf.model.naming import check_scenario
     from vtdaf.model.simulate import build_model
     from vtdaf.stats.scenario_fit import run_scenario
@@ -253,13 +253,8 @@ def _cmd_scenario(args) -> int:
     summary["config"] = source
     if args.out:
         out = Path(args.out)
-        hist, _ = history_table(res.run, v, lam, seed)
         # the workflow's folders (vtdaf.tables), one file per scenario
-        frames = [(tables.PEAKS, peaks_table(model, res.run, v, lam, seed)), (tables.DAF, res.daf),
-                  (tables.HISTORY, hist)]
-        if res.passage is not None:  # a train: the passage statistic under each fastener
-            frames.append((tables.PASSAGE, res.passage))
-        written = [(out / t.folder / f"{sid}.parquet", df, t) for t, df in frames]
+        written = [(out / t.folder / f"{sid}.parquet", df, t) for t, df in res.tables(model)]
         if spec is not None:  # the profile the car ran over: the record's part and what completion added
             import pandas as pd
 

@@ -62,6 +62,19 @@ class ScenarioResult:
             **train,
         }
 
+    def tables(self, model: Model) -> list:
+        """The run's tables as ``vtdaf scenario --out`` writes them, each ``(table, DataFrame)`` with its
+        declaration of :mod:`vtdaf.tables`: the peaks at every fastener, the DAF sample, the monitored
+        histories and, for a train, the passage statistic."""
+        from vtdaf import tables
+        from vtdaf.model.scenario import history_table, peaks_table
+
+        out = [(tables.PEAKS, peaks_table(model, self.run, self.v_kmh, self.lam, self.seed)), (tables.DAF, self.daf),
+               (tables.HISTORY, history_table(self.run, self.v_kmh, self.lam, self.seed)[0])]
+        if self.passage is not None:
+            out.append((tables.PASSAGE, self.passage))
+        return out
+
 
 def run_scenario(model: Model, v_kmh: float, lam: float, seed: int, ref: Reference | None = None) -> ScenarioResult:
     """Run one scenario end to end.  ``ref`` may be passed in when it does not depend on lambda."""
