@@ -304,6 +304,17 @@ def _check_file_names(key: str, values, pattern: str) -> None:
         raise ConfigError(f"{key}: {dup[0]} appears twice (values are named with 6 significant digits)")
 
 
+# --- the sensitivity section: readings of the paper run side by side (workflow/rules/sensitivity.smk) -------
+
+def validate_sensitivity(model: ModelConfig, section: dict) -> dict:
+    """The validated model of every variant the ``sensitivity`` section runs, by name
+    (:func:`vtdaf.stats.sensitivity.validate`: each variant's overrides put over ``model``); ConfigError naming
+    the variant and the key."""
+    from vtdaf.stats import sensitivity
+
+    return sensitivity.validate(model.to_dict(), section)
+
+
 # --- the site section: measured records of a line (workflow/rules/site.smk) ------------------------------
 
 #: ``site.coefficients`` values that name no file.
@@ -383,15 +394,6 @@ def validate_site(config: dict, schema: dict, basedir: str | Path | None = None)
 #: ``CALIBRATION_DIR/grid/results/``).
 CALIBRATION_DIR = f"{tables.RESULTS}/{tables.CALIBRATION_RESIDUALS.folder}"
 CALIBRATED_GRID_DIR = f"{CALIBRATION_DIR}/grid"
-
-
-def validate_sensitivity(model: ModelConfig, section: dict) -> dict:
-    """The validated model of every variant the ``sensitivity`` section runs, by name
-    (:func:`vtdaf.stats.sensitivity.validate`: each variant's overrides put over ``model``); ConfigError naming
-    the variant and the key."""
-    from vtdaf.stats import sensitivity
-
-    return sensitivity.validate(model.to_dict(), section)
 
 
 def calibration_make_cfg(model: ModelConfig):
