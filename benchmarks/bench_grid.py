@@ -18,7 +18,6 @@ import argparse
 import csv
 import datetime as dt
 import os
-import platform
 import re
 import shutil
 import statistics
@@ -28,6 +27,8 @@ import tempfile
 import time
 from collections import defaultdict
 from pathlib import Path
+
+from machine import machine_line  # benchmarks/machine.py
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -112,8 +113,7 @@ def main() -> int:
     bench = _benchmark_files(work)
     imports = _import_seconds(env)
 
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
-          f"{dt.date.today().isoformat()}; tree {work}")
+    print(f"{machine_line()}; tree {work}")
     print(f"grid: snakemake -j{args.cores} {' '.join(args.config_override)} from an empty results/ and numba "
           f"cache: {grid_s:.0f} s wall; snakemake --report: {report_s:.0f} s"
           f"{'' if rep.returncode == 0 else ' (failed)'}")

@@ -6,7 +6,6 @@ memory of the process.  Run:  python benchmarks/bench_scenario.py [--repeat 5]
 """
 
 import argparse
-import platform
 import resource
 import time
 
@@ -15,6 +14,8 @@ import numpy as np
 from vtdaf.config import load_config
 from vtdaf.model.scenario import irregularity
 from vtdaf.model.simulate import build_model, quasi_static_reference, run_dynamic
+
+from machine import machine_line  # benchmarks/machine.py
 
 
 def main():
@@ -40,7 +41,7 @@ def main():
     for _ in range(3):
         qs_walls.append(quasi_static_reference(model).wall_s)
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    print(f"machine: {platform.machine()} {platform.processor() or ''} python {platform.python_version()}")
+    print(machine_line())
     print(f"track: {model.track.length_m:.2f} m, {model.track.n_dst} fasteners, {model.system.n_dof} track DOF, "
           f"dt = {r.dt_s:g} s (limit {model.stability().dt_max_s:.3g} s)")
     print(f"scenario {args.speed:g} km/h: {r.n_steps} steps, best {best:.3f} s, median {np.median(walls):.3f} s, "

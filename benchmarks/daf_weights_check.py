@@ -20,11 +20,12 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import os
-import platform
 import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
+
+from machine import machine_line  # benchmarks/machine.py
 
 SPEEDS_KMH = (200.0, 250.0, 300.0, 350.0)
 LAM = 0.632
@@ -132,7 +133,7 @@ def main():
     octaves = octave_bands_m(band)
     chosen = {w.v_kmh: [(o, w.share_of_wavelengths(*o)) for o in octaves
                         if w.share_of_wavelengths(*o) > args.min_weight] for w in weights}
-    print(f"machine: {platform.machine()} python {platform.python_version()}, {os.cpu_count()} CPUs")
+    print(machine_line())
     print(f"track {model.track.length_m:.2f} m, {used.size} fasteners used ({model.track.fastener_x[used[0]]:.2f}-"
           f"{model.track.fastener_x[used[-1]]:.2f} m), band {band[0]:g}-{band[1]:g} m, {args.seeds} seeds, "
           f"weights in {t_weights:.1f} s")

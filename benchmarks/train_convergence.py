@@ -9,7 +9,6 @@ Run:  python benchmarks/train_convergence.py [--vehicle crh380a_m2] [--seeds 5] 
 """
 
 import argparse
-import platform
 import time
 
 import numpy as np
@@ -21,6 +20,8 @@ from vtdaf.model.scenario import reference
 from vtdaf.stats import extremes
 from vtdaf.stats.scenario_fit import run_scenario
 
+from machine import cpu_model  # benchmarks/machine.py
+
 
 def main():
     ap = argparse.ArgumentParser()
@@ -31,7 +32,7 @@ def main():
     ap.add_argument("--lam", type=float, default=0.632)
     args = ap.parse_args()
     print(f"# train length study: {args.vehicle}, lambda = {args.lam}, seeds 0-{args.seeds - 1}; "
-          f"{platform.processor() or platform.machine()}")
+          f"{cpu_model()}")
     print("| cars | v [km/h] | μ | β | μ over cars (min–max) | passage μ | passage β | σ median [kPa] | σ max [kPa] "
           "| a median [m/s²] | P max [kN] | s per run |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
