@@ -190,3 +190,20 @@ def test_bad_samples_rejected(func, sample, message):
 def test_constant_sample_rejected(func):
     with pytest.raises(ValueError, match="zero spread"):
         func([1.1, 1.1, 1.1, 1.1])
+
+
+def test_skew_is_scipys_bit_for_bit_and_the_hand_formula():
+    """extremes.skew_unbiased against scipy.stats.skew(bias=False), the function it stands in for (the fit
+    tables' ``skew`` column keeps its bytes), over 1,200 samples of four shapes, and against G1 worked by hand
+    for {0, 1, 5}: mean 2, m2 = (4 + 1 + 9)/3 = 14/3, m3 = (-8 - 1 + 27)/3 = 6, g1 = m3 / m2^1.5, G1 = g1 sqrt(6) / 1."""
+    from scipy import stats
+
+    rng = np.random.default_rng(7)
+    for n in (3, 5, 33, 257, 1944, 3888):
+        for k in range(200):
+            x = (rng.gumbel(1.1, 0.05, n), rng.normal(0, 1, n), 1.0 + 1e-3 * rng.exponential(1, n),
+                 rng.uniform(-5, 5, n))[k % 4]
+            assert ex.skew_unbiased(x) == float(stats.skew(x, bias=False))
+    g1 = 6.0 / (14 / 3) ** 1.5
+    assert ex.skew_unbiased(np.array([0.0, 1.0, 5.0])) == pytest.approx(g1 * 6 ** 0.5, rel=1e-14)
+    assert np.isnan(ex.skew_unbiased(np.full(10, 1.2)))

@@ -45,6 +45,7 @@ __all__ = [
     "fit_gumbel_mle",
     "fit_normal",
     "describe",
+    "skew_unbiased",
     "ks_test",
 ]
 
@@ -426,21 +427,34 @@ def describe(sample) -> dict:
     -------
     dict
         ``n``; ``mean`` [-]; ``sd`` [-], the sample standard deviation with ddof = 1;
-        ``skew`` [-], the adjusted Fisher–Pearson coefficient ``scipy.stats.skew(bias=False)``,
+        ``skew`` [-], the adjusted Fisher–Pearson coefficient (:func:`skew_unbiased`, scipy's ``skew(bias=False)``),
         i.e. G₁ = g₁ √(n(n−1))/(n−2), which is unbiased for normal data (the Gumbel value is
         1.1395); ``min`` and ``max`` [-].
     """
-    from scipy import stats
-
     x = _as_sample(sample)
     return {
         "n": int(x.size),
         "mean": float(np.mean(x)),
         "sd": float(np.std(x, ddof=1)),
-        "skew": float(stats.skew(x, bias=False)),
+        "skew": skew_unbiased(x),
         "min": float(np.min(x)),
         "max": float(np.max(x)),
     }
+
+
+def skew_unbiased(x: np.ndarray) -> float:
+    """The adjusted Fisher-Pearson skewness G1 = sqrt(n (n - 1)) / (n - 2) m3 / m2^1.5 of a 1-d sample of n >= 3
+    values (m2, m3 its central moments); NaN for a constant sample.  The same operations in the same order as
+    ``scipy.stats.skew(x, bias=False)`` (scipy 1.17: m3 by squaring, then multiplying), so the same bits
+    (tests/test_extremes.py), without importing scipy.stats (0.8 s of a command's start)."""
+    n = x.size
+    mean = np.mean(x, keepdims=True)
+    d = x - mean
+    m2 = np.mean(d ** 2)
+    m3 = np.mean(d.copy() ** 2 * d)
+    if m2 <= (np.finfo(m2.dtype).eps * mean[0]) ** 2:
+        return float("nan")
+    return float(((n - 1.0) * n) ** 0.5 / (n - 2.0) * m3 / m2 ** 1.5)
 
 
 _KS_DISTS = {"normal": "norm", "norm": "norm", "gumbel": "gumbel_r", "gumbel_r": "gumbel_r"}
