@@ -32,10 +32,13 @@ def main():
     model.stability()
     t_stab = time.perf_counter() - t0
     run_dynamic(model, args.speed, eta, cfg.irregularity.dx_m, run_length_m=2.0)  # JIT warm-up / cache load
-    walls = []
+    # with the config's monitored histories (what vtdaf scenario and the workflow's monitored runs record) and
+    # without any, alternated so that the machine's drift falls on both alike
+    walls, bare = [], []
     for _ in range(args.repeat):
         r = run_dynamic(model, args.speed, eta, cfg.irregularity.dx_m)
         walls.append(r.wall_s)
+        bare.append(run_dynamic(model, args.speed, eta, cfg.irregularity.dx_m, monitored=[]).wall_s)
     best = min(walls)
     qs_walls = []
     for _ in range(3):
@@ -45,7 +48,10 @@ def main():
     print(f"track: {model.track.length_m:.2f} m, {model.track.n_dst} fasteners, {model.system.n_dof} track DOF, "
           f"dt = {r.dt_s:g} s (limit {model.stability().dt_max_s:.3g} s)")
     print(f"scenario {args.speed:g} km/h: {r.n_steps} steps, best {best:.3f} s, median {np.median(walls):.3f} s, "
-          f"{best / r.n_steps * 1e6:.1f} us/step (best of {args.repeat})")
+          f"{best / r.n_steps * 1e6:.1f} us/step (best of {args.repeat}), recording the monitored histories "
+          f"({r.history.shape[0]} rows x {r.history.shape[1]} columns)")
+    print(f"  without histories: {min(bare) / r.n_steps * 1e6:.1f} us/step; the histories cost "
+          f"{100 * (best / min(bare) - 1):+.1f} %")
     print(f"quasi-static reference: {min(qs_walls):.3f} s")
     print(f"model build: {t_build:.2f} s, stability check: {t_stab:.2f} s")
     print(f"peak RSS: {rss_mb:.0f} MB")
