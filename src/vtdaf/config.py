@@ -55,6 +55,12 @@ def _read_model_sections(path: str | Path) -> dict:
         raise ConfigError(f"config file {path} is not valid YAML: {exc}") from None
     if not isinstance(values, dict):
         raise ConfigError(f"config file {path} must hold a mapping of sections")
+    return model_sections(values)
+
+
+def model_sections(values: dict) -> dict:
+    """The model sections of a config mapping: the workflow's own sections (:data:`WORKFLOW_SECTIONS`) passed
+    over."""
     return {k: v for k, v in values.items() if k not in WORKFLOW_SECTIONS}
 
 
@@ -488,4 +494,4 @@ def calibrated_grid_command(snakefile, directory, configfiles, jobs: int, extra=
 
 def model_config(config: dict) -> ModelConfig:
     """The validated model parameters of a workflow config (the workflow's own sections passed over)."""
-    return from_dict({k: v for k, v in config.items() if k not in WORKFLOW_SECTIONS})
+    return from_dict(model_sections(config))

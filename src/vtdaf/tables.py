@@ -110,10 +110,6 @@ class _Keep(dict):
         return "{" + key + "}"
 
 
-def _with(base: Table, **columns: str) -> dict[str, str]:
-    return {**base.columns, **columns}
-
-
 # --------------------------------------------------------------------------------------------------------------
 # Stage 1-3: the model, the irregularity samples, the runs and the quasi-static reference
 # --------------------------------------------------------------------------------------------------------------

@@ -38,10 +38,6 @@ def sources_of(script):
     return script_sources(Path(workflow.basedir) / "workflow" / "scripts" / script)
 
 
-def name(v, lam, seed):
-    return naming.scenario_id(v, lam, seed)
-
-
 def batch_files(table, speeds=None):
     """The per-scenario files of one table (vtdaf.tables) for every speed of one (λ, seed) batch: a daf or fit
     job takes all speeds of one irregularity sample (seconds of work a job, so that the imports are paid once a

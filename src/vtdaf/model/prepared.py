@@ -54,8 +54,25 @@ class StabilityLimit(NamedTuple):
     governing: str           # which subsystem the mode lives in
 
 
+class BogiePeaks:
+    """The lead car's two rows of a ``bogie_peaks_Pa`` array (2 n_cars, n_f) [Pa], by name: what a run, its
+    reference passage and its sigma_0 reference share (one car: the paper's front and rear bogie)."""
+
+    bogie_peaks_Pa: np.ndarray
+
+    @property
+    def peak_front_Pa(self) -> np.ndarray:
+        """Peak stress under the lead car's front bogie [Pa] (row 0 of ``bogie_peaks_Pa``)."""
+        return self.bogie_peaks_Pa[0]
+
+    @property
+    def peak_rear_Pa(self) -> np.ndarray:
+        """Peak stress under the lead car's rear bogie [Pa] (row 1 of ``bogie_peaks_Pa``)."""
+        return self.bogie_peaks_Pa[1]
+
+
 @dataclass
-class DynamicRun:
+class DynamicRun(BogiePeaks):
     """Outputs of one dynamic run (SI units)."""
 
     v_kmh: float
@@ -77,16 +94,6 @@ class DynamicRun:
     monitored: np.ndarray
     history: np.ndarray  # see kernels.layout.HIST_*; rows = samples
     stability: object = None
-
-    @property
-    def peak_front_Pa(self) -> np.ndarray:
-        """Peak stress under the lead car's front bogie [Pa] (row 0 of ``bogie_peaks_Pa``)."""
-        return self.bogie_peaks_Pa[0]
-
-    @property
-    def peak_rear_Pa(self) -> np.ndarray:
-        """Peak stress under the lead car's rear bogie [Pa] (row 1 of ``bogie_peaks_Pa``)."""
-        return self.bogie_peaks_Pa[1]
 
 
 def history_columns(monitored: np.ndarray) -> list[tuple[str, str]]:

@@ -16,9 +16,8 @@ from vtdaf.model.irregularity import config_profile
 from vtdaf.model.naming import scenario_id
 from vtdaf.model.params import ModelConfig
 from vtdaf.model.daf import daf_frame, train_daf_frame
-from vtdaf.model.prepared import history_table_columns, peaks_columns
+from vtdaf.model.prepared import BogiePeaks, DynamicRun, history_table_columns, peaks_columns
 from vtdaf.model.simulate import Model, ReferencePassage, quasi_static_reference, run_dynamic
-from vtdaf.model.prepared import DynamicRun
 
 
 def irregularity(cfg: ModelConfig, length_m: float, lam: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -27,7 +26,7 @@ def irregularity(cfg: ModelConfig, length_m: float, lam: float, seed: int) -> tu
 
 
 @dataclass
-class Reference:
+class Reference(BogiePeaks):
     """sigma_0 of paper Eq. 11 under every fastener, front and rear bogie [Pa] (the lead car's), and under
     every bogie of a train (``bogie_peaks_Pa`` (2 n_cars, n_f), rows as the run's)."""
 
@@ -35,14 +34,6 @@ class Reference:
     bogie_peaks_Pa: np.ndarray
     wall_s: float
     depends_on_lam: bool
-
-    @property
-    def peak_front_Pa(self) -> np.ndarray:
-        return self.bogie_peaks_Pa[0]
-
-    @property
-    def peak_rear_Pa(self) -> np.ndarray:
-        return self.bogie_peaks_Pa[1]
 
 
 def reference(model: Model, lam: float = 0.0, seed: int = 0, eta_m: np.ndarray | None = None,

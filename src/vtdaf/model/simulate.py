@@ -20,7 +20,7 @@ from vtdaf.model.kernels.layout import (LOAD_CONSTANT, LOAD_VEHICLE, N_TP, STATU
 from vtdaf.model.kernels.quasi_static_track import run_low_speed_kernel
 from vtdaf.model.params import ModelConfig, lead_run_m
 # The run's outputs and errors live with the prepared model's run (light: no scipy).
-from vtdaf.model.prepared import (BLOWUP_M, KMH, START_HALF_STEP_M, DynamicRun, Prepared, SimulationError,
+from vtdaf.model.prepared import (BLOWUP_M, KMH, START_HALF_STEP_M, BogiePeaks, DynamicRun, Prepared, SimulationError,
                                   Sizes, StabilityLimit)
 from vtdaf.model.system import (TrackSystem, assemble, rail_load_vector, stable_time_step, static_solve,
                                 stress_influence_lines, stress_influence_modes, verified_time_step)
@@ -343,7 +343,7 @@ def run_quasi_static_track(model: Model, v_kmh: float, profile: np.ndarray, prof
 
 
 @dataclass
-class ReferencePassage:
+class ReferencePassage(BogiePeaks):
     """The sigma_0 reference of Eq. 11 (``daf.reference = quasi_static``): the car passing the smooth track at
     v -> 0.  Not to be confused with ``solver.low_speed_method = quasi_static_track``, a dynamic car on a track
     held in its quasi-static shape (:func:`run_quasi_static_track`).
@@ -356,14 +356,6 @@ class ReferencePassage:
     bogie_peaks_Pa: np.ndarray
     grid_dx_m: float
     wall_s: float
-
-    @property
-    def peak_front_Pa(self) -> np.ndarray:
-        return self.bogie_peaks_Pa[0]
-
-    @property
-    def peak_rear_Pa(self) -> np.ndarray:
-        return self.bogie_peaks_Pa[1]
 
 
 def quasi_static_reference(model: Model, grid_dx_m: float | None = None) -> ReferencePassage:
