@@ -48,6 +48,12 @@ def test_families_and_paths():
     assert tables.PEAKS.under("out", v="400", lam="0.632", seed=0) == "out/runs/v400_lam0.632_s0.parquet"
     assert tables.SITE_FITS.under(record="line7") == "results/site/line7/fits.parquet"
     assert tables.PEAKS.folder == "runs"
+    # a scenario's place is its file stem of vtdaf.model.naming, the name the rest of the code gives it
+    from vtdaf.model.naming import number_name, scenario_id
+
+    for t in (tables.PEAKS, tables.DAF, tables.HISTORY, tables.FIT):
+        got = t.under("r", v=number_name(87.5), lam=number_name(0.99), seed=3)
+        assert got == f"r/{t.folder}/{scenario_id(87.5, 0.99, 3)}.parquet"
     with pytest.raises(ValueError, match="no place in the results folder"):
         tables.RECORD_PSD.under()
     with pytest.raises(ValueError, match="key column"):
