@@ -22,6 +22,7 @@ import fcntl
 import json
 import os
 import shutil
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,6 +34,10 @@ from vtdaf import config as vc
 from vtdaf.model import simulate as sim
 from vtdaf.model.kernels.explicit import run_kernel
 from vtdaf.model.kernels.layout import LOAD_VEHICLE, STATUS_OK, TRACK_FULL, State, output_arrays
+
+# vtdaf scenario's cache of prepared models (vtdaf.model.model_cache) in a folder of this test process, not the
+# user's ~/.cache/vtdaf; set before any test starts a command, so that every subprocess inherits it
+os.environ.setdefault("VTDAF_CACHE_DIR", tempfile.mkdtemp(prefix="vtdaf-test-cache-"))
 
 
 def _engine_cfg(n_slabs=9, start_offset_m=22.0, run_length_m=24.0, **sections):

@@ -190,13 +190,32 @@ def _say_notes(spec, log) -> None:
         print(f"vtdaf: note: {note}", file=log)
 
 
+def _scenario_model(cfg, v_kmh: float, no_cache: bool, log):
+    """The model a generated-profile scenario runs on, and its sigma_0 reference (None: computed by the run):
+    the prepared model and reference of :mod:`vtdaf.model.model_cache` where the config runs this speed by
+    the explicit method (a second of the start saved, the same bits), else the built model."""
+    from vtdaf.model import prepared as prep_mod
+
+    if no_cache or prep_mod.run_method(cfg, v_kmh) != "explicit":
+        from vtdaf.model.simulate import build_model
+
+        return build_model(cfg), None
+    from vtdaf.model.model_cache import cached_model
+    from vtdaf.model.scenario import Reference
+
+    entry = cached_model(cfg, log=log)
+    ref = None
+    if entry.sigma0_bogie_peaks_Pa is not None:
+        ref = Reference("quasi_static", entry.sigma0_bogie_peaks_Pa, 0.0, False)
+    return entry.prepared, ref
+
+
 def _cmd_scenario(args) -> int:
     from vtdaf import io
     from vtdaf.model.physical_checks import check_physical
     from vtdaf.config import reading_summary
     from vtdaf.model.scenario import scenario_id
     from vtdaf.model.naming import check_scenario
-    from vtdaf.model.simulate import build_model
     from vtdaf.stats.scenario_fit import run_scenario
 
     if args.profile is None and args.lam is None:
@@ -216,17 +235,19 @@ def _cmd_scenario(args) -> int:
     if args.profile is not None:
         spec = _record(args, cfg, args.profile, fitted=False)
         _say_notes(spec, log)
-    model = build_model(cfg)
     if spec is None:
+        model, ref = _scenario_model(cfg, v, args.no_cache, log)
         sid = scenario_id(v, lam, seed)
         print(f"vtdaf: running {sid} ({cfg.solver.run_length_m:g} m at {v:g} km/h, "
               f"dt = {cfg.solver.dt_s:g} s, reference: {cfg.daf.reference})", file=log)
-        res = run_scenario(model, v, lam, seed)
+        res = run_scenario(model, v, lam, seed, ref=ref)
         scen = {"v_kmh": v, "lam": lam, "seed": seed}
     else:
         from vtdaf.inspection.record_stretch import record_stretch
+        from vtdaf.model.simulate import build_model
         from vtdaf.stats.scenario_fit import run_on_profile
 
+        model = build_model(cfg)
         short = None
         if short_waves is not None and short_waves.record is not None:
             short = _read_short_record(args, short_waves.record)
@@ -558,6 +579,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_config_options(s)
     s.add_argument("--out", help="directory for the Parquet artifacts (runs/, daf/, histories/)")
     s.add_argument("--json", action="store_true", help="print the summary as one JSON line")
+    s.add_argument("--no-cache", action="store_true",
+                   help="build the model afresh instead of reading its prepared parts and sigma_0 reference from "
+                        "the cache ($VTDAF_CACHE_DIR, default ~/.cache/vtdaf; a generated profile only)")
     _add_record_options(s, positional=False)
     _add_completion_options(s)
     _add_level_option(s)

@@ -2,12 +2,13 @@
 (:mod:`vtdaf.model.daf`; its Gumbel fit, end to end, is :func:`vtdaf.stats.scenario_fit.run_scenario`).
 
 The tables built here are what the workflow and ``vtdaf scenario --out`` write; their columns carry the
-units listed in ``*_UNITS``.
+units declared in :mod:`vtdaf.tables`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -16,8 +17,16 @@ from vtdaf.model.irregularity import config_profile
 from vtdaf.model.naming import scenario_id
 from vtdaf.model.params import ModelConfig
 from vtdaf.model.daf import daf_frame, train_daf_frame
-from vtdaf.model.prepared import BogiePeaks, DynamicRun, history_table_columns, peaks_columns
-from vtdaf.model.simulate import Model, ReferencePassage, quasi_static_reference, run_dynamic
+from vtdaf.model.prepared import BogiePeaks, DynamicRun, Prepared, history_table_columns, peaks_columns
+
+if TYPE_CHECKING:  # the model's build (scipy's sparse and dense solvers) is imported where a run needs it
+    from vtdaf.model.simulate import Model
+
+
+def daf_stretch(model: Model | Prepared) -> np.ndarray:
+    """The DAF stretch's fasteners of a built model (:meth:`vtdaf.model.simulate.Model.daf_fasteners`) or of
+    a prepared one (:attr:`vtdaf.model.prepared.Prepared.daf_fasteners`, the same indices)."""
+    return model.daf_fasteners if isinstance(model, Prepared) else model.daf_fasteners()
 
 
 def irregularity(cfg: ModelConfig, length_m: float, lam: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -42,9 +51,11 @@ def reference(model: Model, lam: float = 0.0, seed: int = 0, eta_m: np.ndarray |
     in the v -> 0 limit every wheel carries its static load) or a run at ``daf.reference_speed_kmh`` over
     the scenario's own profile (the paper's sigma_5): the sample (``lam``, ``seed``), or ``eta_m`` [m] on
     the track's grid (a measured record's stretch, named ``label`` in the log) when given."""
+    from vtdaf.model.simulate import quasi_static_reference, run_dynamic
+
     cfg = model.cfg
     if cfg.daf.reference == "quasi_static":
-        qs: ReferencePassage = quasi_static_reference(model)
+        qs = quasi_static_reference(model)
         return Reference("quasi_static", qs.bogie_peaks_Pa, qs.wall_s, False)
     if eta_m is None:
         _, eta_m = irregularity(cfg, model.track.length_m, lam, seed)
@@ -54,20 +65,21 @@ def reference(model: Model, lam: float = 0.0, seed: int = 0, eta_m: np.ndarray |
     return Reference("run_5kmh", run.bogie_peaks_Pa, run.wall_s, True)
 
 
-def daf_table(model: Model, run: DynamicRun, ref: Reference, v_kmh: float, lam: float, seed: int) -> pd.DataFrame:
+def daf_table(model: Model | Prepared, run: DynamicRun, ref: Reference, v_kmh: float, lam: float,
+              seed: int) -> pd.DataFrame:
     """The DAF sample of paper Eq. 11: one row per (fastener, bogie) in the DAF stretch; for a train one row
-    per (fastener, car, bogie) (:func:`train_daf_frame`)."""
+    per (fastener, car, bogie) (:func:`train_daf_frame`).  ``model`` built or prepared."""
     if model.train.n_cars > 1:
-        return train_daf_frame(model.daf_fasteners(), model.track.fastener_x, run.bogie_peaks_Pa,
+        return train_daf_frame(daf_stretch(model), run.fastener_x_m, run.bogie_peaks_Pa,
                                ref.bogie_peaks_Pa, v_kmh, lam, seed, sigma0=model.cfg.daf.sigma0)
-    return daf_frame(model.daf_fasteners(), model.track.fastener_x, run.peak_front_Pa, run.peak_rear_Pa,
+    return daf_frame(daf_stretch(model), run.fastener_x_m, run.peak_front_Pa, run.peak_rear_Pa,
                      ref.peak_front_Pa, ref.peak_rear_Pa, v_kmh, lam, seed, sigma0=model.cfg.daf.sigma0)
 
 
-def peaks_table(model: Model, run: DynamicRun, v_kmh: float, lam: float, seed: int) -> pd.DataFrame:
+def peaks_table(model: Model | Prepared, run: DynamicRun, v_kmh: float, lam: float, seed: int) -> pd.DataFrame:
     """Per-fastener peaks of the dynamic run (every fastener; -inf where the car never came near), units
-    :data:`vtdaf.tables.PEAKS` (:func:`vtdaf.model.prepared.peaks_columns`)."""
-    return pd.DataFrame(peaks_columns(run, model.daf_fasteners(), v_kmh, lam, seed))
+    :data:`vtdaf.tables.PEAKS` (:func:`vtdaf.model.prepared.peaks_columns`); ``model`` built or prepared."""
+    return pd.DataFrame(peaks_columns(run, daf_stretch(model), v_kmh, lam, seed))
 
 
 def history_table(run: DynamicRun, v_kmh: float, lam: float, seed: int) -> tuple[pd.DataFrame, dict]:

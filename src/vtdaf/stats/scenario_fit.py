@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -13,9 +14,11 @@ from vtdaf.model.daf import passage_frame
 from vtdaf.model.scenario import Reference, daf_table, irregularity, reference
 from vtdaf.model.naming import check_scenario
 from vtdaf.model.profile_run import run_profile
-from vtdaf.model.simulate import Model
-from vtdaf.model.prepared import DynamicRun
+from vtdaf.model.prepared import DynamicRun, Prepared
 from vtdaf.stats import extremes
+
+if TYPE_CHECKING:  # a prepared model's scenario does without the model's build (scipy's solvers)
+    from vtdaf.model.simulate import Model
 
 __all__ = ["ScenarioResult", "run_scenario", "run_on_profile", "RECORD_SEED", "car_fits", "train_fit"]
 
@@ -62,7 +65,7 @@ class ScenarioResult:
             **train,
         }
 
-    def tables(self, model: Model) -> list:
+    def tables(self, model: Model | Prepared) -> list:
         """The run's tables as ``vtdaf scenario --out`` writes them, each ``(table, DataFrame)`` with its
         declaration of :mod:`vtdaf.tables`: the peaks at every fastener, the DAF sample, the monitored
         histories and, for a train, the passage statistic."""
@@ -76,10 +79,16 @@ class ScenarioResult:
         return out
 
 
-def run_scenario(model: Model, v_kmh: float, lam: float, seed: int, ref: Reference | None = None) -> ScenarioResult:
-    """Run one scenario end to end.  ``ref`` may be passed in when it does not depend on lambda."""
+def run_scenario(model: Model | Prepared, v_kmh: float, lam: float, seed: int,
+                 ref: Reference | None = None) -> ScenarioResult:
+    """Run one scenario end to end.  ``ref`` may be passed in when it does not depend on lambda.
+
+    ``model`` is a built model, or a prepared one (:class:`vtdaf.model.prepared.Prepared`, e.g. from
+    :func:`vtdaf.model.model_cache.cached_model`): then the run is its explicit run where the config runs
+    this speed so (the same bits), and ``ref`` should be given (else the model is built for it)."""
     v_kmh, lam, seed = check_scenario(v_kmh, lam, seed)
-    _, eta = irregularity(model.cfg, model.track.length_m, lam, seed)
+    # cfg.track_length_m is the track's length as build_track computes it (n_slabs * pitch, the same bits)
+    _, eta = irregularity(model.cfg, model.cfg.track_length_m, lam, seed)
     return _run_profile(model, v_kmh, eta, lam, seed, scenario_id(v_kmh, lam, seed), ref)
 
 
@@ -98,16 +107,21 @@ def run_on_profile(model: Model, v_kmh: float, eta_m: np.ndarray, *, label: str,
 
 
 def _run_profile(model, v_kmh, eta, lam, seed, label, ref):
-    run, _ = run_profile(model.cfg, v_kmh, eta, model=model, label=f"scenario {label}")
+    prepared = model if isinstance(model, Prepared) else None
+    run, daf_fasteners = run_profile(model.cfg, v_kmh, eta, prepared=prepared,
+                                     model=None if prepared is not None else model, label=f"scenario {label}")
     if ref is None:
-        ref = reference(model, lam, seed, eta_m=None if seed != RECORD_SEED else eta, label=label)
+        from vtdaf.model.simulate import build_model
+
+        built = model if prepared is None else build_model(model.cfg)
+        ref = reference(built, lam, seed, eta_m=None if seed != RECORD_SEED else eta, label=label)
     daf = daf_table(model, run, ref, v_kmh, lam, seed)
     sample = daf["daf"].to_numpy()
     if model.train.n_cars == 1:
         fit = extremes.fit_gumbel_lsq(sample)
         return ScenarioResult(v_kmh, lam, seed, run, ref, daf, fit, extremes.describe(sample))
     fits = car_fits(daf)
-    passage = passage_frame(model.daf_fasteners(), model.track.fastener_x, run.bogie_peaks_Pa,
+    passage = passage_frame(daf_fasteners, run.fastener_x_m, run.bogie_peaks_Pa,
                             ref.bogie_peaks_Pa, v_kmh, lam, seed)
     return ScenarioResult(v_kmh, lam, seed, run, ref, daf, train_fit(fits), extremes.describe(sample),
                           passage=passage, car_fits=fits)
