@@ -9,7 +9,6 @@ import json
 import math
 import os
 from multiprocessing import get_context
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -262,3 +261,56 @@ def _umask() -> int:
     old = os.umask(0)
     os.umask(old)
     return old
+
+
+# --- 6. the passages on worker processes -----------------------------------------------------------------
+
+
+def test_calibration_on_two_workers_is_the_serial_one_bit_for_bit(tmp_path):
+    from vtdaf.calibration.parallel import PassagePool, one_blas_thread
+    from vtdaf.calibration.predictions import passages
+
+    # two speeds, two seeds, a DAF statistic among the peaks: four passages a point, each with its σ0 reading
+    template = [Target(2, 400.0, LAM, None, None, "stress_peak_kPa", 35.0, 0.0, 1.0),
+                Target(3, 400.0, LAM, None, None, "base_disp_peak_mm", 35.0, 0.0, 1.0),
+                Target(4, 300.0, 0.632, None, None, "mu", None, 0.0, 1.0)]
+    truth = predict(make_cfg(TRUTH), template, range(100, 102)).mean
+    targets = [dataclasses.replace(t, value=float(v), sd=float(0.03 * v)) for t, v in zip(template, truth)]
+    assert len(passages(targets, [0, 1])) == 4
+    assert cf.most_workers(targets, 2, [0, 1], seed_sets=1) == 4 * 3
+    free = [cf.parse_free(f, make_cfg) for f in FREE]
+    start = {"subgrade.stiffness_N_m2": 1.4e8, "fastener.stiffness_N_m": 4.2e7}
+    kw = dict(start=start, base_values=TRUTH, seed_sets=1, max_evaluations=4, log=None)
+    serial = cf.calibrate(make_cfg, targets, free, [0, 1], **kw)
+    log = tmp_path / "log.txt"
+    with log.open("w") as fh:
+        par = cf.calibrate(make_cfg, targets, free, [0, 1], jobs=2, **{**kw, "log": fh})
+    assert "calibration on 2 worker processes" in log.read_text()
+    assert serial.evaluations == par.evaluations >= 6 and serial.runs == par.runs
+    for name in ("estimates", "se", "se_seeds", "se_seed_sets", "se_total", "correlation", "chi2", "residuals",
+                 "converged", "warnings"):
+        assert getattr(par, name) == getattr(serial, name), name
+    drop = lambda h: [{k: v for k, v in row.items() if k != "wall_s"} for row in h]  # noqa: E731
+    assert drop(par.history) == drop(serial.history)
+    # the same passages in the pool as one after another in this process, for a batch of two configs
+    cfgs = [make_cfg(TRUTH), make_cfg(start)]
+    with PassagePool(2) as pool:
+        out = pool.predict([(c, targets, [0, 1]) for c in cfgs])
+    for c, (pred, wall) in zip(cfgs, out):
+        with one_blas_thread():
+            ref = predict(c, targets, [0, 1])
+        np.testing.assert_array_equal(pred.per_seed, ref.per_seed)
+        assert pred.runs == ref.runs == 4 and wall > 0
+
+
+@pytest.mark.parametrize("jobs", [0, -1, 1.5, "2", True])
+def test_bad_jobs_named(jobs):
+    free = [cf.parse_free(FREE[0], make_cfg)]
+    with pytest.raises(ValueError, match=r"jobs must be a whole number >= 1 .*got"):
+        cf.calibrate(make_cfg, [], free, [0], jobs=jobs, log=None)
+
+
+def test_vtdaf_calibrate_bad_jobs_exit_2(tmp_path, small_yaml, capsys):
+    targets = _csv(tmp_path / "t.csv", [{"speed_kmh": 300, "lam": 0.5, "quantity": "mu", "value": 1.1, "sd": 0.1}])
+    code = cli.main(["calibrate", str(targets), "--config", str(small_yaml), "--free", FREE[0], "-j", "0"])
+    assert code == 2 and "--jobs must be a whole number >= 1" in capsys.readouterr().err

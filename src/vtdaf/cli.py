@@ -508,6 +508,7 @@ def calibration_config(args):
 def _cmd_calibrate(args) -> int:
     from vtdaf import io
     from vtdaf.calibration.fit import calibrate, config_values, overlay_text, parse_free
+    from vtdaf.calibration.parallel import check_jobs
     from vtdaf.calibration.predictions import daf_stretch_m
     from vtdaf.calibration.targets import read_targets, targets_hash
     from vtdaf.model.simulate import build_model
@@ -516,6 +517,7 @@ def _cmd_calibrate(args) -> int:
         raise ValueError(f"--seeds must be >= 1, got {args.seeds}")
     if args.seed_sets < 0:
         raise ValueError(f"--seed-sets must be >= 0, got {args.seed_sets}")
+    check_jobs(args.jobs, "--jobs")
     make_cfg, cfg, path = calibration_config(args)
     log = sys.stderr
     source = _say_config(cfg, path, args, log)
@@ -527,7 +529,7 @@ def _cmd_calibrate(args) -> int:
     print(f"vtdaf: calibrating {', '.join(f.key for f in free)} on {len(targets)} targets of {args.targets}, "
           f"seeds 0-{args.seeds - 1}", file=log)
     result = calibrate(make_cfg, targets, free, range(args.seeds), seed_sets=args.seed_sets, base_values=base,
-                       max_evaluations=args.max_evaluations, log=log)
+                       max_evaluations=args.max_evaluations, log=log, jobs=args.jobs)
     for w in result.warnings:
         print(f"vtdaf: warning: {w}", file=log)
     digest = targets_hash(args.targets)
@@ -621,6 +623,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--max-evaluations", type=int, default=60,
                    help="most steps of the optimiser (default 60); each finite-difference Jacobian adds one model "
                         "evaluation per free key on top")
+    c.add_argument("-j", "--jobs", type=int, default=1, metavar="N",
+                   help="worker processes for the passages and the Jacobian's points (default 1: one after "
+                        "another); the results are the same bit for bit")
     _add_config_options(c)
     c.add_argument("--out", help="write the fitted values as a config overlay (YAML) to this file")
     c.add_argument("--json", action="store_true", help="print the result as one JSON object")

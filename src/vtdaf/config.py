@@ -432,6 +432,25 @@ def calibration_free(free: list, make_cfg) -> list:
     return out
 
 
+def calibration_workers(cal: dict, targets_path: str) -> int:
+    """The most worker processes the workflow's calibration can keep busy, the rule's threads
+    (:func:`vtdaf.calibration.fit.most_workers` of the section's free keys, seeds and seed sets)."""
+    from vtdaf.calibration.fit import most_workers
+    from vtdaf.calibration.targets import read_targets
+
+    return most_workers(read_targets(targets_path), len(cal["free"]), range(int(cal["seeds"])), int(cal["seed_sets"]))
+
+
+#: Memory of the calibration job [MB]: the job alone (its peak with one model on the paper's track, 382 MB, and
+#: room), and what each worker process adds when it has threads (its imports and two models).
+CALIBRATION_MEM_MB, CALIBRATION_WORKER_MEM_MB = 1000, 400
+
+
+def calibration_mem_mb(threads: int) -> int:
+    """The calibration job's memory [MB] with ``threads`` worker processes (one: none, the job runs them)."""
+    return CALIBRATION_MEM_MB + (CALIBRATION_WORKER_MEM_MB * int(threads) if int(threads) > 1 else 0)
+
+
 def calibration_records(targets_path: str) -> list[str]:
     """The measured records the targets' passages run over (their ``profile`` column: absolute paths), sorted."""
     from vtdaf.calibration.targets import read_targets

@@ -8,7 +8,10 @@
 
 
 # One job: every evaluation builds the model at the free keys' values and runs every target's passages on every
-# seed (the predictions of vtdaf.calibration.predictions); single-threaded like every run.
+# seed (the predictions of vtdaf.calibration.predictions).  Its threads are worker processes for the passages of
+# each batch of evaluations (vtdaf.calibration.parallel; the same bytes with any number): as many as the largest
+# batch can keep busy, which Snakemake caps at -j, so `snakemake -jN calibration` gives it up to N cores.  Each
+# worker keeps the models of the last two configs it ran; the memory grows with the workers.
 rule calibrate:
     input:
         targets=CAL_TARGETS,
@@ -26,9 +29,9 @@ rule calibrate:
         "logs/calibration/calibrate.log",
     benchmark:
         "benchmarks/out/calibration/calibrate.tsv"
-    threads: 1
+    threads: CAL_WORKERS
     resources:
-        mem_mb=1000,
+        mem_mb=lambda wildcards, threads: vc.calibration_mem_mb(threads),
     script:
         "../scripts/calibration.py"
 

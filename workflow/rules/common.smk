@@ -217,6 +217,8 @@ CAL_TARGETS = vc.site_path(CAL["targets"], workflow.basedir)  # validated to exi
 # the measured records the targets' passages run over, if any (inputs of the calibration: a changed record reruns it)
 CAL_RECORDS = vc.calibration_records(CAL_TARGETS)
 CAL_FIGURE = f"{vc.CALIBRATION_DIR}/targets"
+# the most worker processes the calibration can keep busy (the rule's threads; Snakemake caps them at -j)
+CAL_WORKERS = vc.calibration_workers(CAL, CAL_TARGETS)
 
 
 def calibration_outputs():

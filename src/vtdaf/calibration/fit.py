@@ -35,11 +35,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vtdaf.calibration.predictions import Predictions, RecordCache, predict
+from vtdaf.calibration.predictions import Predictions, RecordCache, passages, predict
 from vtdaf.calibration.targets import Target
 from vtdaf.model.params import nested
 
-__all__ = ["FreeKey", "config_values", "parse_free", "CalibrationResult", "calibrate", "RESIDUAL_WARN_SD"]
+__all__ = ["FreeKey", "config_values", "parse_free", "CalibrationResult", "calibrate", "most_workers",
+           "RESIDUAL_WARN_SD"]
 
 #: Stopping tolerances of the optimiser: relative step in the free keys scaled to their bounds (1e-4 of a
 #: bound-to-bound range: far below any standard error a site's targets give) and relative change of chi².
@@ -154,10 +155,13 @@ class CalibrationResult:
 
 class _Evaluator:
     """The model's values at scaled coordinates ``u``, each point run once (the optimiser, the final
-    Jacobian and the report share them), with a progress line per evaluation."""
+    Jacobian and the report share them), with a progress line per evaluation; with a ``pool``
+    (:class:`vtdaf.calibration.parallel.PassagePool`) the passages of a batch of points run on its workers,
+    and :meth:`map` is the optimiser's map of the Jacobian's points."""
 
-    def __init__(self, make_cfg, targets, free, seeds, log, cache=None):
+    def __init__(self, make_cfg, targets, free, seeds, log, cache=None, pool=None):
         self.make_cfg, self.targets, self.free, self.seeds, self.log = make_cfg, targets, free, seeds, log
+        self.pool = pool
         self.records = RecordCache()
         # what the model's values depend on: the passages and statistics, not the measured values or sd
         self.what = tuple((t.scenario, t.quantity, t.position_m) for t in targets)
@@ -174,27 +178,54 @@ class _Evaluator:
             return dict(self.start[1])  # the start as given, not through the scaled coordinates and back
         return {f.key: f.from_unit(ui) for f, ui in zip(self.free, u)}
 
+    def _key(self, values: dict, seeds) -> tuple:
+        return (tuple(sorted(values.items())), tuple(seeds), self.what)
+
+    def evaluate(self, points) -> None:
+        """Run every point ``(values, seeds or None, what)`` not run yet, in the order given (the numbering
+        and the log's): one after another, or as one batch on the pool's workers."""
+        todo, seen = [], set()
+        for values, seeds, what in points:
+            seeds = list(self.seeds if seeds is None else seeds)
+            key = self._key(values, seeds)
+            if key not in self.cache and key not in seen:
+                seen.add(key)
+                todo.append((values, seeds, what, key))
+        if self.pool is None:
+            for values, seeds, what, key in todo:
+                t0 = time.perf_counter()
+                pred = predict(self.make_cfg(values), self.targets, seeds, records=self.records)
+                self._record(values, seeds, what, key, pred, time.perf_counter() - t0)
+        elif todo:
+            out = self.pool.predict([(self.make_cfg(values), self.targets, seeds) for values, seeds, _, _ in todo])
+            for (values, seeds, what, key), (pred, wall) in zip(todo, out):
+                self._record(values, seeds, what, key, pred, wall)
+
+    def _record(self, values, seeds, what, key, pred: Predictions, wall: float) -> None:
+        self.count += 1
+        self.runs += pred.runs
+        chi2 = float(np.sum(((pred.mean - self.y) / self.sd) ** 2))
+        shown = ", ".join(f"{k}={v:.6g}" for k, v in values.items())
+        if self.log is not None:
+            print(f"vtdaf: calibration evaluation {self.count}{what}: {shown}: chi2 = {chi2:.6g} "
+                  f"({pred.runs} passages, {wall:.1f} s)", file=self.log, flush=True)
+        self.history.append({"evaluation": self.count, **values, "chi2": chi2, "seeds": list(seeds),
+                             "wall_s": wall})
+        self.cache[key] = pred
+
     def at_values(self, values: dict[str, float], seeds=None, what: str = "") -> Predictions:
-        seeds = self.seeds if seeds is None else seeds
-        key = (tuple(sorted(values.items())), tuple(seeds), self.what)
-        if key not in self.cache:
-            t0 = time.perf_counter()
-            pred = predict(self.make_cfg(values), self.targets, seeds, records=self.records)
-            self.count += 1
-            self.runs += pred.runs
-            chi2 = float(np.sum(((pred.mean - self.y) / self.sd) ** 2))
-            wall = time.perf_counter() - t0
-            shown = ", ".join(f"{k}={v:.6g}" for k, v in values.items())
-            if self.log is not None:
-                print(f"vtdaf: calibration evaluation {self.count}{what}: {shown}: chi2 = {chi2:.6g} "
-                      f"({pred.runs} passages, {wall:.1f} s)", file=self.log, flush=True)
-            self.history.append({"evaluation": self.count, **values, "chi2": chi2, "seeds": list(seeds),
-                                 "wall_s": wall})
-            self.cache[key] = pred
-        return self.cache[key]
+        self.evaluate([(values, seeds, what)])
+        return self.cache[self._key(values, self.seeds if seeds is None else seeds)]
 
     def residuals(self, u) -> np.ndarray:
         return (self.at_values(self.values(u)).mean - self.y) / self.sd
+
+    def map(self, fun, points):
+        """``map(fun, points)`` for scipy's finite differences (least_squares' ``workers``): the points run
+        as one batch, then ``fun`` at each, in order, from what they left."""
+        points = [np.array(u, dtype=float) for u in points]
+        self.evaluate([(self.values(u), None, "") for u in points])
+        return [fun(u) for u in points]
 
 
 def _inverse(jtj: np.ndarray) -> np.ndarray:
@@ -213,7 +244,7 @@ def _inverse(jtj: np.ndarray) -> np.ndarray:
 
 def calibrate(make_cfg, targets: list[Target], free: list[FreeKey], seeds, *, start: dict | None = None,
               seed_sets: int = 0, diff_step: float = 1e-3, max_evaluations: int = 60, log=sys.stderr,
-              base_values: dict | None = None, cache: dict | None = None) -> CalibrationResult:
+              base_values: dict | None = None, cache: dict | None = None, jobs: int = 1) -> CalibrationResult:
     """Fit the free keys to the targets (module docstring).
 
     ``make_cfg(values)`` builds the config with ``{"sec.key": value}`` put over the user's config;
@@ -224,10 +255,16 @@ def calibrate(make_cfg, targets: list[Target], free: list[FreeKey], seeds, *, st
     one model evaluation per free key on top).  ``cache`` (a dict) keeps the model's values
     by (free values, seeds, targets' passages and statistics) across calls: a calibration of the same
     targets with other measured values or sd (a repeated or corrected measurement) reruns no passage it has
-    run already.
+    run already.  ``jobs`` > 1 runs the passages of each batch of evaluations (a point, a Jacobian's columns,
+    the seed sets) on that many worker processes (:mod:`vtdaf.calibration.parallel`; no more than a batch can
+    use), with the same results bit for bit; 1 runs them one after another in this process.  Every passage
+    runs with one BLAS thread (:func:`vtdaf.calibration.parallel.one_blas_thread`).
     """
-    from scipy.optimize import least_squares
+    from contextlib import nullcontext
 
+    from vtdaf.calibration.parallel import PassagePool, check_jobs, one_blas_thread
+
+    jobs = check_jobs(jobs)
     if not free:
         raise ValueError("nothing to calibrate: give at least one --free KEY=LOW:HIGH")
     keys = [f.key for f in free]
@@ -235,7 +272,28 @@ def calibrate(make_cfg, targets: list[Target], free: list[FreeKey], seeds, *, st
         raise ValueError(f"a key is freed twice: {', '.join(keys)}")
     seeds = [int(s) for s in seeds]
     t_start = time.perf_counter()
-    ev = _Evaluator(make_cfg, targets, free, seeds, log, cache)
+    workers = min(jobs, most_workers(targets, len(free), seeds, seed_sets))
+    # one BLAS thread in this process too: the same bits as on the workers, whatever the machine's cores
+    with one_blas_thread(), PassagePool(workers) if workers > 1 else nullcontext() as pool:
+        if pool is not None and log is not None:
+            print(f"vtdaf: calibration on {workers} worker processes", file=log, flush=True)
+        ev = _Evaluator(make_cfg, targets, free, seeds, log, cache, pool)
+        return _calibrate(ev, targets, free, seeds, start, seed_sets, diff_step, max_evaluations, base_values,
+                          t_start)
+
+
+def most_workers(targets: list[Target], n_free: int, seeds, seed_sets: int = 0) -> int:
+    """The most worker processes a calibration can keep busy: the passages of its largest batch of
+    evaluations, a Jacobian's ``n_free`` columns or the final points (the estimate, its ``seed_sets`` and the
+    uncalibrated config)."""
+    return len(passages(targets, list(seeds))) * max(n_free, seed_sets + 2)
+
+
+def _calibrate(ev: _Evaluator, targets, free, seeds, start, seed_sets, diff_step, max_evaluations, base_values,
+               t_start) -> CalibrationResult:
+    from scipy.optimize import least_squares
+
+    keys = [f.key for f in free]
     base_values = base_values or {}
     start = dict(start or {})
     for f in free:
@@ -243,9 +301,16 @@ def calibrate(make_cfg, targets: list[Target], free: list[FreeKey], seeds, *, st
         start[f.key] = min(max(float(x), f.low), f.high)
     u0 = np.array([f.to_unit(start[f.key]) for f in free])
     ev.start = (u0.copy(), {f.key: start[f.key] for f in free})
+    # with workers, scipy asks for a Jacobian's points as one map (the same points, the same arithmetic)
+    parallel = {} if ev.pool is None else {"workers": ev.map}
     res = least_squares(ev.residuals, u0, bounds=(0.0, 1.0), method="trf", jac="2-point", diff_step=diff_step,
-                        x_scale=1.0, max_nfev=max_evaluations, xtol=XTOL, ftol=FTOL, gtol=1e-8)
+                        x_scale=1.0, max_nfev=max_evaluations, xtol=XTOL, ftol=FTOL, gtol=1e-8, **parallel)
     est = ev.values(res.x)
+    # the points after the fit, in the order the report reads them: one batch on the workers
+    others = [[s + k * (max(seeds) + 1) for s in seeds] for k in range(1, seed_sets + 1)]
+    uncalibrated = {k: base_values.get(k, start[k]) for k in keys}
+    ev.evaluate([(est, None, ""), *((est, o, f" (seed set {k})") for k, o in enumerate(others, 1)),
+                 (uncalibrated, None, " (uncalibrated)")])
     pred = ev.at_values(est)
     j_u = np.asarray(res.jac, dtype=float)
     dxdu = np.array([f.dx_du(est[f.key]) for f in free])
@@ -265,15 +330,14 @@ def calibrate(make_cfg, targets: list[Target], free: list[FreeKey], seeds, *, st
     se_sets = None
     if seed_sets > 0:
         shifts = []
-        for k in range(1, seed_sets + 1):
-            other = [s + k * (max(seeds) + 1) for s in seeds]
+        for k, other in enumerate(others, 1):
             alt = ev.at_values(est, seeds=other, what=f" (seed set {k})")
             shifts.append(-(a_u @ (alt.mean - pred.mean)) * dxdu)
         se_sets = np.std(np.array(shifts), axis=0, ddof=1) if seed_sets >= 2 else np.abs(np.array(shifts[0]))
     with np.errstate(invalid="ignore"):
         corr = cov_x / np.outer(se, se)
     r = (pred.mean - ev.y) / ev.sd
-    start_pred = ev.at_values({k: base_values.get(k, start[k]) for k in keys}, what=" (uncalibrated)")
+    start_pred = ev.at_values(uncalibrated, what=" (uncalibrated)")
     warnings = []
     se_u = np.sqrt(np.diag(cov_u))
     if n_s == 1 and any(t.profile is None for t in targets):

@@ -15,7 +15,8 @@ import numpy as np
 
 from vtdaf.calibration.targets import DAF_QUANTITIES, PEAK_QUANTITIES, Target
 
-__all__ = ["Predictions", "predict", "daf_stretch_m", "RecordCache"]
+__all__ = ["Predictions", "predict", "daf_stretch_m", "RecordCache", "Passage", "passages", "SharedModel", "prepare",
+           "needs_daf", "run_passage", "assemble"]
 
 
 @dataclass
@@ -77,53 +78,109 @@ def _statistic(t: Target, run, daf: np.ndarray, fastener: int | None) -> float:
     return float(np.quantile(daf, 0.95))
 
 
-def predict(cfg, targets: list[Target], seeds, *, records: RecordCache | None = None, model=None) -> Predictions:
-    """The model's value of every target under ``cfg`` on the passages of ``seeds`` (module docstring)."""
-    from vtdaf.model.naming import scenario_id
-    from vtdaf.model.scenario import irregularity, reference
-    from vtdaf.model.profile_run import run_profile
+@dataclass(frozen=True)
+class Passage:
+    """One passage a prediction runs: over ``scenario`` (:attr:`Target.scenario`: speed [km/h], λ or record,
+    from [m]) on the ``k``-th seed ``seed``, for the targets ``idx`` (their places in the targets' list)."""
+
+    scenario: tuple
+    k: int
+    seed: int
+    idx: tuple
+
+
+def passages(targets: list[Target], seeds) -> list[Passage]:
+    """Every passage :func:`predict` runs, in its order: scenario by scenario (as the targets first name
+    them), seed by seed; a record's on the first seed only."""
+    scenarios: dict[tuple, list[int]] = {}
+    for j, t in enumerate(targets):
+        scenarios.setdefault(t.scenario, []).append(j)
+    return [Passage(sc, k, int(seed), tuple(idx)) for sc, idx in scenarios.items() for k, seed in enumerate(seeds)
+            if sc[2] is None or k == 0]
+
+
+@dataclass
+class SharedModel:
+    """What every passage of one config shares: the model (its time steps checked) and, when a DAF statistic
+    is asked for, the reference σ0 of the quasi-static reading (None otherwise: each passage makes its own)."""
+
+    model: object
+    needs_daf: bool
+    ref: object
+
+    def fastener(self, t: Target) -> int | None:
+        """The fastener of the DAF stretch nearest the target's position (None: a DAF statistic)."""
+        if t.position_m is None:
+            return None
+        x = self.model.track.fastener_x
+        stretch = self.model.daf_fasteners()
+        return int(stretch[np.argmin(np.abs(x[stretch] - t.position_m))])
+
+
+def prepare(cfg, needs_daf: bool, model=None) -> SharedModel:
+    """The :class:`SharedModel` of ``cfg`` (``model`` built here when None); ``needs_daf``: a DAF statistic is
+    among the targets, so every passage runs with its DAF sample."""
+    from vtdaf.model.scenario import reference
     from vtdaf.model.simulate import build_model
+
+    if model is None:
+        model = build_model(cfg)
+        model.verify_time_steps()  # one spectral radius, not the bisection: the calibration builds many models
+    # σ0 only for the DAF statistics (the peaks are stresses and motions in their own units)
+    ref = reference(model) if cfg.daf.reference == "quasi_static" and needs_daf else None
+    return SharedModel(model, needs_daf, ref)
+
+
+def needs_daf(targets: list[Target]) -> bool:
+    """Whether a DAF statistic is among the targets (then every passage runs with its DAF sample)."""
+    return any(t.quantity in DAF_QUANTITIES for t in targets)
+
+
+def run_passage(cfg, prep: SharedModel, targets: list[Target], p: Passage, records: RecordCache) -> tuple[list, float]:
+    """One passage: the statistic of each of its targets (``targets[j]`` for ``j`` in ``p.idx``), and its
+    time stepping [s]."""
+    from vtdaf.model.naming import scenario_id
+    from vtdaf.model.profile_run import run_profile
+    from vtdaf.model.scenario import irregularity
     from vtdaf.stats.scenario_fit import run_on_profile
 
+    v, lam, profile, from_m = p.scenario
+    model = prep.model
+    if profile is None:
+        eta = irregularity(cfg, model.track.length_m, lam, p.seed)[1]
+        label = f"calibration {scenario_id(v, lam, p.seed)}"
+    else:
+        eta = records.stretch(profile, from_m, cfg, model.track.length_m)
+        label = f"calibration {v:g} km/h over {profile}"
+    if prep.needs_daf:
+        res = run_on_profile(model, v, eta, label=label, lam=0.0 if lam is None else lam, ref=prep.ref)
+        run, daf = res.run, res.daf["daf"].to_numpy()
+    else:
+        run, daf = run_profile(cfg, v, eta, model=model, label=label)[0], None
+    return [_statistic(targets[j], run, daf, prep.fastener(targets[j])) for j in p.idx], run.wall_s
+
+
+def assemble(targets: list[Target], seeds, done: list[Passage], results: list[tuple[list, float]]) -> Predictions:
+    """The :class:`Predictions` of the passages ``done`` (:func:`passages`) from their ``results``
+    (:func:`run_passage`, in the same order); a record's passage stands for every seed."""
+    per_seed = np.full((len(seeds), len(targets)), math.nan)
+    wall = 0.0
+    for p, (values, wall_s) in zip(done, results):
+        per_seed[p.k, list(p.idx)] = values
+        wall += wall_s
+    for p in done:
+        if p.scenario[2] is not None:  # a record is one passage, whatever the seed
+            per_seed[1:, list(p.idx)] = per_seed[0, list(p.idx)]
+    return Predictions(per_seed, per_seed.mean(axis=0), len(done), wall)
+
+
+def predict(cfg, targets: list[Target], seeds, *, records: RecordCache | None = None, model=None) -> Predictions:
+    """The model's value of every target under ``cfg`` on the passages of ``seeds`` (module docstring), one
+    passage after another (:mod:`vtdaf.calibration.parallel` runs them on worker processes)."""
     seeds = [int(s) for s in seeds]
     if not seeds:
         raise ValueError("at least one seed is needed")
     records = records or RecordCache()
-    if model is None:
-        model = build_model(cfg)
-        model.verify_time_steps()  # one spectral radius, not the bisection: the calibration builds many models
-    x = model.track.fastener_x
-    stretch = model.daf_fasteners()
-    nearest = {}
-    for t in targets:
-        if t.position_m is not None:
-            nearest[t.row] = int(stretch[np.argmin(np.abs(x[stretch] - t.position_m))])
-    # σ0 only for the DAF statistics (the peaks are stresses and motions in their own units)
-    needs_daf = any(t.quantity in DAF_QUANTITIES for t in targets)
-    ref = reference(model) if cfg.daf.reference == "quasi_static" and needs_daf else None
-    per_seed = np.full((len(seeds), len(targets)), math.nan)
-    runs, wall = 0, 0.0
-    scenarios: dict[tuple, list[int]] = {}
-    for j, t in enumerate(targets):
-        scenarios.setdefault(t.scenario, []).append(j)
-    for (v, lam, profile, from_m), idx in scenarios.items():
-        for k, seed in enumerate(seeds):
-            if profile is not None and k > 0:  # a record is one passage, whatever the seed
-                per_seed[k, idx] = per_seed[0, idx]
-                continue
-            if profile is None:
-                eta = irregularity(cfg, model.track.length_m, lam, seed)[1]
-                label = f"calibration {scenario_id(v, lam, seed)}"
-            else:
-                eta = records.stretch(profile, from_m, cfg, model.track.length_m)
-                label = f"calibration {v:g} km/h over {profile}"
-            if needs_daf:
-                res = run_on_profile(model, v, eta, label=label, lam=0.0 if lam is None else lam, ref=ref)
-                run, daf = res.run, res.daf["daf"].to_numpy()
-            else:
-                run, daf = run_profile(cfg, v, eta, model=model, label=label)[0], None
-            runs += 1
-            wall += run.wall_s
-            for j in idx:
-                per_seed[k, j] = _statistic(targets[j], run, daf, nearest.get(targets[j].row))
-    return Predictions(per_seed, per_seed.mean(axis=0), runs, wall)
+    prep = prepare(cfg, needs_daf(targets), model)
+    done = passages(targets, seeds)
+    return assemble(targets, seeds, done, [run_passage(cfg, prep, targets, p, records) for p in done])

@@ -201,7 +201,13 @@ def _free_free_modes(length_m: float, mass_per_length: float, ei: float, n_modes
     # Enough elements that the kept modes are converged: ~8 elements per half wavelength of the last mode.
     n_el = max(n_el, 4 * n_modes)
     k, m = beam_fe_matrices(length_m, n_el, mass_per_length, ei)
-    w2, vec = eigh(k, m, subset_by_index=[0, n_modes - 1])
+    # on one BLAS thread: the last bits of the modes depend on the threads, and the modes kept here are
+    # used by every later build in the process (a calibration's points on one thread each, whatever
+    # the models built before it)
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        w2, vec = eigh(k, m, subset_by_index=[0, n_modes - 1])
     w2 = np.where(np.arange(n_modes) < 2, 0.0, w2)  # the rigid-body pair: round-off only
     w2.flags.writeable = False
     vec.flags.writeable = False
