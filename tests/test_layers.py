@@ -19,12 +19,14 @@ ALLOWED = {
     "inspection": {"paper", "io", "top", "tables", "model", "stats"},
     "calibration": {"paper", "io", "top", "tables", "model", "stats", "inspection"},
     "figures": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration"},
-    "cli": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures", "config"},
+    "cli": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures", "config",
+            "process_exit"},
     "__main__": {"cli"},
     "config": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration"},
     "workflow_support": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures",
-                         "config"},
+                         "config", "process_exit"},
     "workflow_imports": set(),
+    "process_exit": set(),
 }
 
 

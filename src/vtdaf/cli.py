@@ -671,6 +671,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from vtdaf.process_exit import freeze_objects_at_exit
+
+    freeze_objects_at_exit()  # the interpreter's teardown would take 0.5 s after a run (vtdaf.process_exit)
     args = build_parser().parse_args(argv)
     from vtdaf.model.params import ConfigError
     from vtdaf.model.prepared import SimulationError

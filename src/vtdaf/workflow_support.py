@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from vtdaf import tables
+from vtdaf.process_exit import freeze_objects_at_exit
 from vtdaf.model.naming import check_scenario, number_name, scenario_id
 from vtdaf.model.params import ModelConfig
 from vtdaf.config import model_config
@@ -120,7 +121,10 @@ def scenarios(config: dict) -> list[dict]:
 
 def start_script(smk) -> ModelConfig:
     """First call of every workflow script: stderr (and warnings) to the rule's log, numba's threads from
-    the rule's ``threads``, pyarrow's buffers from the system allocator, and the validated model config."""
+    the rule's ``threads``, pyarrow's buffers from the system allocator, the interpreter's teardown without
+    its garbage collection (:mod:`vtdaf.process_exit`: 0.2-0.5 s of every job), and the validated model
+    config."""
+    freeze_objects_at_exit()
     os.environ["NUMBA_NUM_THREADS"] = str(max(1, int(smk.threads)))
     # pyarrow's default pool (mimalloc) keeps what its reads freed: 20 MB of a job's RSS after one history
     # table, 48 MB after ten (8 and 15 MB with malloc's).  pyarrow reads this when first imported, after this
