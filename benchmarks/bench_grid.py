@@ -6,7 +6,7 @@ an empty numba cache (``NUMBA_CACHE_DIR``), then ``snakemake --report``, and pri
 * the wall time of the grid and of the report;
 * per rule: jobs, summed job wall time, median job wall time, and the CPU time and peak RSS where the rule
   keeps a Snakemake benchmark file;
-* the start-up of a job: the import time of a script's modules, measured in a fresh interpreter;
+* the start-up of a job: a fresh interpreter that makes a dynamics script's imports and ends;
 * idle: core-seconds the two cores spent waiting (2 × grid wall − summed job wall).
 
 Run:  python benchmarks/bench_grid.py [--cores 2] [--keep DIR] [--config-override KEY=VALUE ...]
@@ -70,9 +70,10 @@ def _benchmark_files(workdir: Path) -> dict[str, list[dict]]:
 
 
 def _import_seconds(env: dict, repeat: int = 3) -> float:
-    """Median wall time of a dynamics script's imports in a fresh interpreter [s]."""
-    code = ("import time; t = time.perf_counter(); from vtdaf import workflow_support, io; "
-            "import vtdaf.model.simulate, vtdaf.model.scenario; print(time.perf_counter() - t)")
+    """Median wall time of a fresh interpreter that makes a dynamics script's imports (workflow/scripts/dynamics.py:
+    the prepared model's run, no model build) and ends, its objects frozen as the script's are [s]."""
+    code = ("from vtdaf import workflow_support, io, tables; from vtdaf.model import prepared, naming; "
+            "from vtdaf.process_exit import freeze_objects_at_exit; freeze_objects_at_exit()")
     runs = []
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -127,8 +128,9 @@ def main() -> int:
         print(f"{rule:<24}{len(walls):>5}{sum(walls):>12.0f}{statistics.median(walls):>10.1f}{cpu:>11}{rss:>12}")
     n_jobs = sum(len(w) for w in by_rule.values())
     print(f"{'all jobs':<24}{n_jobs:>5}{total:>12.0f}")
-    print(f"start-up: a script's imports take {imports:.1f} s in a fresh interpreter; x {n_jobs} jobs = "
-          f"{imports * n_jobs:.0f} job-seconds ({100 * imports * n_jobs / max(total, 1e-9):.0f} % of the job time)")
+    print(f"start-up: a fresh interpreter with a dynamics job's imports takes {imports:.2f} s to start and end; "
+          f"x {n_jobs} jobs = {imports * n_jobs:.0f} job-seconds "
+          f"({100 * imports * n_jobs / max(total, 1e-9):.0f} % of the job time)")
     idle = args.cores * grid_s - total
     print(f"idle: {idle:.0f} core-seconds of {args.cores * grid_s:.0f} ({100 * idle / (args.cores * grid_s):.0f} %; "
           f"job times are whole seconds from the log)")
