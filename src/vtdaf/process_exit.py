@@ -1,11 +1,11 @@
 """The end of a vtdaf process: its objects left to the operating system instead of the garbage collector.
 
-Why.  A process that has loaded numba's kernels holds a few hundred thousand Python objects (numba's type
-registries and compiled-function records, llvmlite's, scipy's and pandas' modules).  When it ends, the
-interpreter clears its modules one by one and runs the cyclic garbage collector over every tracked object as
-it goes: measured on the project's AMD EPYC machine, 0.47-0.54 s after a 400 km/h ``vtdaf scenario`` (a
-quarter of the command) and 0.22-0.33 s in a process that has only imported what a workflow's dynamics job
-imports, against 0.02-0.05 s with the objects frozen first (``docs/benchmarks.md``, "A process's end").
+Why.  A process that has run numba's kernels holds some 165,000 objects the garbage collector tracks
+(after a 400 km/h ``vtdaf scenario``: numba's type registries and compiled-function records, llvmlite's,
+scipy's and pandas' modules).  When it ends, the interpreter clears its modules one by one and runs the
+cyclic garbage collector over them as it goes: measured on the project's AMD EPYC machine, 0.46-0.77 s
+(median 0.54 s) after that scenario, a quarter of the command, and 0.23-0.42 s after a workflow's dynamics
+job, against 0.04-0.09 s with the objects frozen first (``docs/benchmarks.md``, "A process's end").
 
 What it does.  :func:`freeze_objects_at_exit` registers :func:`gc.freeze` with :mod:`atexit`: when the
 process ends, normally or by an exception, the handlers registered before it still run, then every object
