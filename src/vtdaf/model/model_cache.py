@@ -11,7 +11,7 @@ the kernel's track arrays, the stable step, the static start) and ``sigma0-<key>
 passage's peaks per bogie, ``bogie_peaks_Pa`` (2 n_cars, n_f) [Pa]).  The key is the SHA-256 of the
 config's hash and of the bytes of every source file of :mod:`vtdaf.model` (the package that builds both), so
 that an edit of the code or another config never reads a stale entry.  Both files are written atomically
-(:func:`vtdaf.io.atomic_write`, readable as the umask says); an entry that cannot be read is rebuilt.
+(:func:`vtdaf.model.prepared.save_arrays`, readable as the umask says); an entry that cannot be read is rebuilt.
 
 A run from a cached entry is the run from a built model bit for bit (:func:`vtdaf.model.prepared.run` is
 :func:`vtdaf.model.simulate.run_dynamic`'s explicit run; ``tests/test_model_cache.py`` compares them).
@@ -89,16 +89,6 @@ def _read(cfg: ModelConfig, key: str, folder: Path, with_reference: bool):
     return prep, ref
 
 
-def _write_reference(path: Path, peaks: np.ndarray) -> None:
-    from vtdaf.io import atomic_write
-
-    def write(tmp):
-        with open(tmp, "wb") as f:
-            np.savez(f, bogie_peaks_Pa=peaks)
-
-    atomic_write(path, write)
-
-
 def cached_model(cfg: ModelConfig, *, folder: Path | None = None, log=None) -> CachedModel:
     """The prepared model and sigma_0 reference of ``cfg``: read from ``folder`` (default :func:`cache_dir`)
     when an entry of this key is there, else built (:func:`vtdaf.model.simulate.build_model`, its
@@ -121,7 +111,7 @@ def cached_model(cfg: ModelConfig, *, folder: Path | None = None, log=None) -> C
     p_path, r_path = _paths(key, folder)
     prep_mod.save(prep, p_path)
     if with_reference:
-        _write_reference(r_path, ref)
+        prep_mod.save_arrays(r_path, {"bogie_peaks_Pa": ref})
     if log is not None:
         print(f"vtdaf: prepared model {key} built and saved in {folder}", file=log)
     return CachedModel(prep, ref, False, key)

@@ -394,10 +394,6 @@ def save(prep: Prepared, path) -> None:
     """Write ``prep`` (with its stable step and static start) as one ``.npz`` file at ``path`` (atomically:
     :func:`vtdaf.io.atomic_write`).  The config goes in as JSON with its hash, so :func:`load` can refuse a
     file made for another config."""
-    import zipfile
-
-    from vtdaf.io import atomic_write  # (pyarrow, which the writer has loaded anyway; the loader needs numpy only)
-
     if prep.stability is None or prep.start_q is None:
         raise ValueError("save: the prepared model needs its stable step and static start")
     meta = {"format_version": FORMAT_VERSION, "config": prep.cfg.to_dict(), "config_hash": prep.cfg.config_hash(),
@@ -407,6 +403,15 @@ def save(prep: Prepared, path) -> None:
     arrays.update(car_veh=prep.car.veh, car_wheel_offsets=prep.car.wheel_offsets, fastener_x=prep.fastener_x,
                   daf_fasteners=prep.daf_fasteners, start_q=prep.start_q, start_wr=prep.start_wr,
                   meta=np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8))
+    save_arrays(path, arrays)
+
+
+def save_arrays(path, arrays: dict) -> None:
+    """Write ``arrays`` ({name: array}) as one ``.npz`` file at ``path``, atomically
+    (:func:`vtdaf.io.atomic_write`), readable by ``np.load``: the same arrays give the same bytes."""
+    import zipfile
+
+    from vtdaf.io import atomic_write  # (pyarrow, which the writer has loaded anyway; the loader needs numpy only)
 
     def write(tmp):
         # np.savez's layout (one .npy per array in a zip), written here with a fixed member date: np.savez
