@@ -44,6 +44,12 @@ rule all:
     default_target: True
 
 
+# Snakemake's default job rate limit re-runs the scheduler on timers that multiply with the jobs finished
+# (vtdaf.workflow_support.drop_default_rate_limiter); a local run does without it.
+onstart:
+    ws.drop_default_rate_limiter(workflow)
+
+
 # The git revision, the date and the versions of a successful run go into one manifest, not into the
 # tables, so that the same config and seed give the same table bytes whichever commit or day made them.
 onsuccess:
