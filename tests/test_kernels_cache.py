@@ -92,3 +92,50 @@ def test_the_stamp_covers_every_file_of_the_package():
     assert {"__init__.py", "cache.py", "car.py", "explicit.py", "layout.py", "quasi_static_track.py",
             "records.py"} <= set(files)
     assert [p.name for p in cache._sources()] == files
+
+
+# A scenario of the explicit kernel on the 9-slab track (81 fasteners, 24 m at 300 km/h), in a fresh process:
+# the bytes of its DAF sample, the cache hits and misses of the kernel, and whether numba's lowering
+# registries (numba.np.arraymath, numba.np.linalg with scipy.linalg) were imported.  With "numba" the
+# kernel's cache is read by numba's own FunctionCache, the control.
+SCENARIO = """
+import hashlib, sys
+if sys.argv[1] == "numba":
+    from numba.core.caching import FunctionCache
+    from vtdaf.model.kernels import explicit
+    k = explicit.run_kernel
+    k._cache = FunctionCache(k.py_func)
+    del k._compilation_chain_init_hook
+from vtdaf.model.params import from_dict
+from vtdaf.model.simulate import build_model
+from vtdaf.stats.scenario_fit import run_scenario
+from vtdaf.model.kernels.explicit import run_kernel
+short = {"track": {"n_slabs": 9}, "solver": {"start_offset_m": 22.0, "run_length_m": 24.0}}
+res = run_scenario(build_model(from_dict(short)), 300, 0.632, 0)
+s = run_kernel.stats
+print(hashlib.sha256(res.daf["daf"].to_numpy().tobytes()).hexdigest(), sum(s.cache_hits.values()),
+      sum(s.cache_misses.values()), "numba.np.arraymath" in sys.modules, "numba.np.linalg" in sys.modules)
+"""
+
+
+def _scenario(cache_dir, loader):
+    base = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+    r = subprocess.run([sys.executable, "-c", SCENARIO, loader], capture_output=True, text=True, timeout=600,
+                       env={**base, "NUMBA_CACHE_DIR": str(cache_dir)})
+    assert r.returncode == 0, r.stderr[-3000:]
+    digest, hits, misses, arraymath, linalg = r.stdout.split()
+    return digest, int(hits), int(misses), arraymath == "True", linalg == "True"
+
+
+@pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="numba's JIT is off")
+def test_a_kernel_from_the_cache_loads_without_numbas_registries_and_runs_bit_for_bit(tmp_path):
+    """The first process compiles (a miss: numba's registries are loaded for the compiler); the second reads
+    the cache through KernelCache and imports none of them; the third reads it as numba does, importing them.
+    All three give the same bytes of the DAF sample."""
+    compiled = _scenario(tmp_path, "vtdaf")
+    light = _scenario(tmp_path, "vtdaf")
+    own = _scenario(tmp_path, "numba")
+    assert compiled[1:] == (0, 1, True, True)
+    assert light[1:] == (1, 0, False, False)
+    assert own[1:] == (1, 0, True, True)
+    assert compiled[0] == light[0] == own[0]

@@ -19,6 +19,16 @@ should a numba release rename it, importing this module fails, rather than the k
 ``tests/test_kernels_cache.py`` checks that an edit to the layout reaches a cached kernel.  Setting
 ``NUMBA_CACHE_LOCATOR_CLASSES`` replaces the list, and with it this key.
 
+Loading, cheaper.  Before it reads a cache, numba refreshes the CPU target: it imports and installs every
+lowering registry it has (numpy's, linalg's with scipy.linalg's BLAS, random's, the typed containers', ...)
+and runs the extensions' entry points, 0.2-0.3 s in every process (0.3-0.4 s of a dynamics job's 1.7-2.2 s at
+400 km/h on the AMD EPYC).  Code loaded from the cache uses none of that: its machine code is linked against
+numba's runtime (NRT) and C symbols (the FFT library's, loaded when :mod:`vtdaf.model.kernels.explicit`
+imports rocket_fft).  The package's functions therefore read their cache through :class:`KernelCache`, which
+initialises the runtime only, and refresh the target (as numba does) on a miss, before the compiler, which
+refreshes it again, runs.  A test checks that a process running a kernel from the cache imports none of the
+registries, and that its result is bit for bit the one numba's own loading gives.
+
 Every jitted function of the package is made with :func:`cached_njit`, which imports this module before
 the first one is compiled; this is the package's only import of numba.
 """
@@ -30,7 +40,9 @@ import hashlib
 from pathlib import Path
 
 import numba
-from numba.core import caching
+from numba.core import caching, entrypoints
+from numba.core.dispatcher import Dispatcher
+from numba.core.runtime import rtsys
 
 #: The directory of the package whose files make the key.
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -84,6 +96,39 @@ if not any(c.__module__ == __name__ for c in caching.CacheImpl._locator_classes)
     caching.CacheImpl._locator_classes[:0] = LOCATORS
 
 
+class KernelCache(caching.FunctionCache):
+    """numba's on-disk cache of one function, whose hits load the compiled code without refreshing the target.
+
+    numba's :meth:`~numba.core.caching.FunctionCache.load_overload` refreshes the CPU target before every look
+    into the cache (see the module's docstring); here a hit needs the runtime only.  A miss refreshes the
+    target and runs the extensions' entry points first, as numba's dispatcher would have before typing the
+    arguments, so that the compilation that follows sees everything a compilation of numba's own sees."""
+
+    def load_overload(self, sig, target_context):
+        rtsys.initialize(target_context)  # the runtime (NRT) the compiled code allocates with
+        with self._guard_against_spurious_io_errors():
+            cres = self._load_overload(sig, target_context)
+        if cres is None:
+            entrypoints.init_all()
+            target_context.refresh()
+        return cres
+
+
+def _no_entry_points_yet():
+    """A dispatcher's first step on a new signature, which in numba runs the extensions' entry points;
+    :class:`KernelCache` runs them on a miss, where a compilation needs them."""
+
+
 def cached_njit(**options):
-    """``numba.njit(cache=True, **options)``, cached under the package's key (:func:`package_stamp`)."""
-    return numba.njit(cache=True, **options)
+    """``numba.njit(cache=True, **options)``, cached under the package's key (:func:`package_stamp`) and read
+    through :class:`KernelCache`."""
+    jit = numba.njit(cache=True, **options)
+
+    def decorate(py_func):
+        disp = jit(py_func)
+        if isinstance(disp, Dispatcher):  # not with NUMBA_DISABLE_JIT, which returns py_func itself
+            disp._cache = KernelCache(disp.py_func)
+            disp._compilation_chain_init_hook = _no_entry_points_yet
+        return disp
+
+    return decorate
