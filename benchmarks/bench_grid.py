@@ -7,6 +7,7 @@ an empty numba cache (``NUMBA_CACHE_DIR``), then ``snakemake --report``, and pri
 * per rule: jobs, summed job wall time, median job wall time, and the CPU time and peak RSS where the rule
   keeps a Snakemake benchmark file;
 * the start-up of a job: a fresh interpreter that makes a dynamics script's imports and ends;
+* the CPU of Snakemake's main process itself (its scheduler, not the jobs);
 * idle: core-seconds the two cores spent waiting (2 × grid wall − summed job wall).
 
 Run:  python benchmarks/bench_grid.py [--cores 2] [--keep DIR] [--config-override KEY=VALUE ...]
@@ -82,6 +83,26 @@ def _import_seconds(env: dict, repeat: int = 3) -> float:
     return statistics.median(runs)
 
 
+def _run_watching_cpu(cmd, **kwargs):
+    """``subprocess.run(cmd, capture_output=True, text=True)``, and the CPU (user, system) [s] the process used
+    itself, without its children (the jobs), read every 0.5 s until it ends."""
+    import psutil
+
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        p = subprocess.Popen(cmd, stdout=out, stderr=err, text=True, **kwargs)
+        proc, cpu = psutil.Process(p.pid), (0.0, 0.0)
+        while p.poll() is None:
+            try:
+                t = proc.cpu_times()
+                cpu = (t.user, t.system)
+            except psutil.Error:  # it ended between poll() and cpu_times()
+                pass
+            time.sleep(0.5)
+        out.seek(0)
+        err.seek(0)
+        return subprocess.CompletedProcess(cmd, p.returncode, out.read(), err.read()), cpu
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cores", type=int, default=2)
@@ -98,7 +119,7 @@ def main() -> int:
     if args.config_override:
         cmd += ["--config", *args.config_override]
     t0 = time.perf_counter()
-    r = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
+    r, main_cpu = _run_watching_cpu(cmd, cwd=work, env=env)
     grid_s = time.perf_counter() - t0
     if r.returncode != 0:
         print(r.stderr[-3000:], file=sys.stderr)
@@ -131,6 +152,8 @@ def main() -> int:
     print(f"start-up: a fresh interpreter with a dynamics job's imports takes {imports:.2f} s to start and end; "
           f"x {n_jobs} jobs = {imports * n_jobs:.0f} job-seconds "
           f"({100 * imports * n_jobs / max(total, 1e-9):.0f} % of the job time)")
+    print(f"snakemake itself (its main process, not the jobs): {main_cpu[0]:.0f} s user + {main_cpu[1]:.0f} s "
+          f"system CPU")
     idle = args.cores * grid_s - total
     print(f"idle: {idle:.0f} core-seconds of {args.cores * grid_s:.0f} ({100 * idle / (args.cores * grid_s):.0f} %; "
           f"job times are whole seconds from the log)")
