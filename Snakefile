@@ -6,6 +6,8 @@ from pathlib import Path
 
 from snakemake.utils import min_version
 
+from vtdaf import workflow_scheduler
+
 min_version("9.0")
 
 
@@ -45,9 +47,9 @@ rule all:
 
 
 # Snakemake's default job rate limit re-runs the scheduler on timers that multiply with the jobs finished
-# (vtdaf.workflow_support.drop_default_rate_limiter); a local run does without it.
+# (vtdaf.workflow_scheduler.drop_default_rate_limiter); a local run does without it.
 onstart:
-    ws.drop_default_rate_limiter(workflow)
+    workflow_scheduler.drop_default_rate_limiter(workflow)
 
 
 # The git revision, the date and the versions of a successful run go into one manifest, not into the

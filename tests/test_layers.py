@@ -26,6 +26,7 @@ ALLOWED = {
     "workflow_support": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures",
                          "config", "process_exit"},
     "workflow_imports": set(),
+    "workflow_scheduler": set(),
     "process_exit": set(),
 }
 

@@ -1,5 +1,5 @@
 """Snakemake's scheduling rounds on a local run: one per finished job once the workflow's ``onstart`` drops the
-default job rate limiter (vtdaf.workflow_support.drop_default_rate_limiter), against Snakemake's own count with
+default job rate limiter (vtdaf.workflow_scheduler.drop_default_rate_limiter), against Snakemake's own count with
 the limiter kept, on a workflow of eight independent jobs written here (not the project's)."""
 
 import re
@@ -10,13 +10,13 @@ from pathlib import Path
 
 import pytest
 
-from vtdaf import workflow_support as ws
+from vtdaf import workflow_scheduler
 
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 N_JOBS = 8
 
 SNAKEFILE = f"""
-from vtdaf import workflow_support as ws
+from vtdaf import workflow_scheduler
 
 rule all:
     input: expand("out/{{i}}.txt", i=range({N_JOBS}))
@@ -26,7 +26,7 @@ rule one:
     shell: "sleep 0.4 && echo {{wildcards.i}} > {{output}}"
 
 onstart:
-    dropped = ws.drop_default_rate_limiter(workflow) if config["drop"] else False
+    dropped = workflow_scheduler.drop_default_rate_limiter(workflow) if config["drop"] else False
     Path("dropped.txt").write_text(str(dropped))
 """
 
@@ -72,11 +72,11 @@ def _workflow(local, max_jobs=100, timespan=1):
 ])
 def test_only_the_default_limiter_of_a_local_run_is_dropped(local, max_jobs, timespan, dropped):
     wf = _workflow(local, max_jobs, timespan)
-    assert ws.drop_default_rate_limiter(wf) is dropped
+    assert workflow_scheduler.drop_default_rate_limiter(wf) is dropped
     assert (wf.scheduler.job_rate_limiter is None) is dropped
 
 
 def test_no_scheduler_or_no_limiter_is_left_alone():
-    assert ws.drop_default_rate_limiter(types.SimpleNamespace(local_exec=True)) is False
+    assert workflow_scheduler.drop_default_rate_limiter(types.SimpleNamespace(local_exec=True)) is False
     wf = types.SimpleNamespace(local_exec=True, scheduler=types.SimpleNamespace(job_rate_limiter=None))
-    assert ws.drop_default_rate_limiter(wf) is False
+    assert workflow_scheduler.drop_default_rate_limiter(wf) is False
