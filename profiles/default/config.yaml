@@ -5,3 +5,6 @@
 printshellcmds: true
 rerun-incomplete: true
 show-failed-logs: true
+# The greedy scheduler: the ILP one starts a CBC solver process at every round (once per finished job), 15-39 s
+# of CPU over the paper's grid on two cores, for the same jobs (docs/benchmarks.md, "The full grid").
+scheduler: greedy
