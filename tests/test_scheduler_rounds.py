@@ -16,6 +16,8 @@ SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 N_JOBS = 8
 
 SNAKEFILE = f"""
+from pathlib import Path
+
 from vtdaf import workflow_scheduler
 
 rule all:
@@ -34,7 +36,7 @@ onstart:
 def _rounds(tmp_path, name, *extra):
     work = tmp_path / name
     work.mkdir()
-    (work / "Snakefile").write_text("from pathlib import Path\n" + SNAKEFILE)
+    (work / "Snakefile").write_text(SNAKEFILE)
     res = subprocess.run([SNAKEMAKE, "-j1", "--verbose", "--scheduler", "greedy", *extra], cwd=work,
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr[-3000:]

@@ -20,14 +20,14 @@ should a numba release rename it, importing this module fails, rather than the k
 ``NUMBA_CACHE_LOCATOR_CLASSES`` replaces the list, and with it this key.
 
 Loading, cheaper.  Before it reads a cache, numba refreshes the CPU target: it imports and installs every
-lowering registry it has (numpy's, linalg's with scipy.linalg's BLAS, random's, the typed containers', ...)
-and runs the extensions' entry points, 0.2-0.3 s in every process (a dynamics job at 400 km/h on the AMD
-EPYC, warm cache: 1.0 s median without it, 1.17 s with it).  Code loaded from the cache uses none of that: its machine code is linked against
-numba's runtime (NRT) and C symbols (the FFT library's, loaded when :mod:`vtdaf.model.kernels.explicit`
-imports rocket_fft).  The package's functions therefore read their cache through :class:`KernelCache`, which
-initialises the runtime only, and refresh the target (as numba does) on a miss, before the compiler, which
-refreshes it again, runs.  A test checks that a process running a kernel from the cache imports none of the
-registries, and that its result is bit for bit the one numba's own loading gives.
+lowering registry it has (numpy's, linalg's with scipy.linalg's BLAS, random's, the typed containers', ...) and
+runs the extensions' entry points, 0.2-0.3 s in every process (a dynamics job at 400 km/h on the AMD EPYC, warm
+cache: 1.0 s median without it, 1.17 s with it).  Code loaded from the cache uses none of that: its machine code
+is linked against numba's runtime (NRT) and C symbols (the FFT library's, loaded when
+:mod:`vtdaf.model.kernels.explicit` imports rocket_fft).  The package's functions therefore read their cache
+through :class:`KernelCache`, which initialises the runtime only, and refresh the target (as numba does) on a
+miss, before the compiler, which refreshes it again, runs.  A test checks that a process running a kernel from
+the cache imports none of the registries, and that its result is bit for bit the one numba's own loading gives.
 
 Every jitted function of the package is made with :func:`cached_njit`, which imports this module before
 the first one is compiled; this is the package's only import of numba.
