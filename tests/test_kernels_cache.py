@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from vtdaf.model.kernels import cache, car, explicit, quasi_static_track, records
+from vtdaf.model.kernels import cache, car, explicit, native_fft, quasi_static_track, records
 
 KERNELS = Path(cache.__file__).parent
 
@@ -114,7 +114,8 @@ short = {"track": {"n_slabs": 9}, "solver": {"start_offset_m": 22.0, "run_length
 res = run_scenario(build_model(from_dict(short)), 300, 0.632, 0)
 s = run_kernel.stats
 print(hashlib.sha256(res.daf["daf"].to_numpy().tobytes()).hexdigest(), sum(s.cache_hits.values()),
-      sum(s.cache_misses.values()), "numba.np.arraymath" in sys.modules, "numba.np.linalg" in sys.modules)
+      sum(s.cache_misses.values()), "numba.np.arraymath" in sys.modules, "numba.np.linalg" in sys.modules,
+      "rocket_fft" in sys.modules)
 """
 
 
@@ -123,19 +124,60 @@ def _scenario(cache_dir, loader):
     r = subprocess.run([sys.executable, "-c", SCENARIO, loader], capture_output=True, text=True, timeout=600,
                        env={**base, "NUMBA_CACHE_DIR": str(cache_dir)})
     assert r.returncode == 0, r.stderr[-3000:]
-    digest, hits, misses, arraymath, linalg = r.stdout.split()
-    return digest, int(hits), int(misses), arraymath == "True", linalg == "True"
+    digest, hits, misses, arraymath, linalg, rocket = r.stdout.split()
+    return digest, int(hits), int(misses), arraymath == "True", linalg == "True", rocket == "True"
 
 
 @pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="numba's JIT is off")
 def test_a_kernel_from_the_cache_loads_without_numbas_registries_and_runs_bit_for_bit(tmp_path):
-    """The first process compiles (a miss: numba's registries are loaded for the compiler); the second reads
-    the cache through KernelCache and imports none of them; the third reads it as numba does, importing them.
-    All three give the same bytes of the DAF sample."""
+    """The first process compiles (a miss: numba's registries and rocket-fft are loaded for the compiler); the
+    second reads the cache through KernelCache and imports none of them (rocket-fft's C library alone is
+    loaded, by vtdaf.model.kernels.native_fft); the third reads it as numba does, importing them all.  All three
+    give the same bytes of the DAF sample."""
     compiled = _scenario(tmp_path, "vtdaf")
     light = _scenario(tmp_path, "vtdaf")
     own = _scenario(tmp_path, "numba")
-    assert compiled[1:] == (0, 1, True, True)
-    assert light[1:] == (1, 0, False, False)
-    assert own[1:] == (1, 0, True, True)
+    assert compiled[1:] == (0, 1, True, True, True)
+    assert light[1:] == (1, 0, False, False, False)
+    assert own[1:] == (1, 0, True, True, True)
     assert compiled[0] == light[0] == own[0]
+
+
+# Which file of rocket-fft's C library a process loads: rocket-fft's own choice (imported whole) and
+# native_fft's (without importing it), under a setting of ROCKET_FFT_SIMD.
+LIBRARY = """
+import sys
+from vtdaf.model.kernels import native_fft
+mine = native_fft.library_path()
+assert "rocket_fft" not in sys.modules
+import rocket_fft._native
+print(mine, rocket_fft._native.LIBRARY_PATH)
+"""
+
+
+@pytest.mark.parametrize("simd", [None, "generic", "avx2"])
+def test_the_fft_library_loaded_without_rocket_fft_is_the_one_rocket_fft_loads(simd):
+    """Both builds of rocket-fft's library may round differently, so the file native_fft loads for code from
+    the cache must be the one rocket-fft loads when it compiles: the AVX2 build where the CPU has it, the
+    generic one otherwise or when ROCKET_FFT_SIMD says so."""
+    env = {k: v for k, v in os.environ.items() if k != "ROCKET_FFT_SIMD"}
+    if simd is not None:
+        env["ROCKET_FFT_SIMD"] = simd
+    r = subprocess.run([sys.executable, "-c", LIBRARY], capture_output=True, text=True, timeout=120, env=env)
+    if simd == "avx2" and r.returncode != 0 and "ROCKET_FFT_SIMD=avx2" in r.stderr:
+        pytest.skip("this CPU or build has no AVX2 variant")
+    assert r.returncode == 0, r.stderr[-3000:]
+    mine, theirs = r.stdout.split()
+    assert mine == theirs
+    assert Path(mine).name.startswith("_rocket_fft_numba_avx2" if simd == "avx2" else "_rocket_fft_numba")
+    if simd == "generic":
+        assert "avx2" not in Path(mine).name
+
+
+def test_a_library_of_another_abi_falls_back_to_rocket_fft(monkeypatch):
+    """Where the library is not the ABI native_fft speaks, the whole of rocket-fft is imported instead (its own
+    loader then checks the library)."""
+    monkeypatch.setattr(native_fft, "_loaded", [])
+    monkeypatch.setattr(native_fft, "ABI_VERSION", native_fft.ABI_VERSION + 1)
+    assert native_fft.load_library() == "rocket_fft"
+    assert "rocket_fft" in sys.modules

@@ -101,12 +101,13 @@ def test_no_two_modules_import_each_other():
 
 
 def test_matplotlib_lives_in_figures_and_numba_in_the_kernels():
-    """numba is imported by one module, the kernels' cache (vtdaf.model.kernels.cache: ``cached_njit``), and
-    ``cached_njit`` is used inside the kernels package alone."""
+    """numba is imported by two modules, the kernels' cache (vtdaf.model.kernels.cache: ``cached_njit``) and
+    what that cache loads the FFT library with (vtdaf.model.kernels.native_fft: numba's runtime API handed to
+    the library), and ``cached_njit`` is used inside the kernels package alone."""
     mpl = sorted(_module_name(p) for p in SOURCES if "matplotlib" in _third_party(p))
     jit = sorted(_module_name(p) for p in SOURCES if "numba" in _third_party(p))
     assert mpl and all(m == "vtdaf.figures" or m.startswith("vtdaf.figures.") for m in mpl)
-    assert jit == ["vtdaf.model.kernels.cache"]
+    assert jit == ["vtdaf.model.kernels.cache", "vtdaf.model.kernels.native_fft"]
     users = sorted(m for m, deps in GRAPH.items() if "vtdaf.model.kernels.cache" in deps)
     assert users and all(m.startswith("vtdaf.model.kernels.") for m in users), users
 

@@ -122,9 +122,10 @@ def test_columns_written_without_pandas_are_the_dataframes_bytes(model, tmp_path
 
 def test_the_dynamics_job_imports_neither_pandas_nor_scipys_solvers(model, saved, tmp_path):
     """What workflow/scripts/dynamics.py imports for an explicit run: numpy, numba's kernels, pyarrow; the
-    scipy modules of the model build (the sparse eigen-solver) and of the statistics, and pandas, stay out
-    (scipy.linalg comes in with numba's compiled code, which looks for BLAS there).  Its peak RSS is
-    measured in benchmarks/bench_grid.py."""
+    scipy modules of the model build (the sparse eigen-solver) and of the statistics, and pandas, stay out,
+    and with the kernel in numba's cache (the warm-up here puts it there) so do rocket-fft and scipy.fft
+    (vtdaf.model.kernels.native_fft).  Its peak RSS is measured in benchmarks/bench_grid.py."""
+    prepared.warm_up(prepared.load(saved, model.cfg))
     _, eta = irregularity(model.cfg, model.track.length_m, 0.632, 0)
     io.write_columns({"x_m": 0.025 * np.arange(eta.size), "eta_m": eta}, tmp_path / "profile.parquet",
                      tables.IRREGULARITY_PROFILE)
@@ -139,8 +140,8 @@ x, eta = io.read_columns({str(tmp_path / "profile.parquet")!r}, ["x_m", "eta_m"]
 peaks, hist, units = ws.scenario_run(400.0, 0.632, 0, x, eta, cfg, prepared=prep)
 io.write_columns(peaks, {str(tmp_path / "peaks.parquet")!r}, tables.PEAKS, config=cfg)
 heavy = sorted(m for m in sys.modules if m.split(".")[0] == "pandas" or m.startswith(("scipy.sparse",
-               "scipy.optimize", "scipy.stats", "scipy.interpolate", "matplotlib", "vtdaf.model.simulate",
-               "vtdaf.model.system", "vtdaf.model.track")))
+               "scipy.optimize", "scipy.stats", "scipy.interpolate", "scipy.fft", "rocket_fft", "matplotlib",
+               "vtdaf.model.simulate", "vtdaf.model.system", "vtdaf.model.track")))
 print(heavy)
 """
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)

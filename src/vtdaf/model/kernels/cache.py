@@ -23,14 +23,16 @@ Loading, cheaper.  Before it reads a cache, numba refreshes the CPU target: it i
 lowering registry it has (numpy's, linalg's with scipy.linalg's BLAS, random's, the typed containers', ...) and
 runs the extensions' entry points, 0.2-0.3 s in every process (a dynamics job at 400 km/h on the AMD EPYC, warm
 cache: 1.0 s median without it, 1.17 s with it).  Code loaded from the cache uses none of that: its machine code
-is linked against numba's runtime (NRT) and C symbols (the FFT library's, loaded when
-:mod:`vtdaf.model.kernels.explicit` imports rocket_fft).  The package's functions therefore read their cache
-through :class:`KernelCache`, which initialises the runtime only, and refresh the target (as numba does) on a
-miss, before the compiler, which refreshes it again, runs.  A test checks that a process running a kernel from
-the cache imports none of the registries, and that its result is bit for bit the one numba's own loading gives.
+is linked against numba's runtime (NRT) and C symbols (the FFT library's, :mod:`vtdaf.model.kernels.native_fft`).
+The package's functions therefore read their cache through :class:`KernelCache`, which initialises the runtime
+and loads the FFT library only, and on a miss imports rocket-fft and refreshes the target (as numba does)
+before the compiler, which refreshes it again, runs.  A test checks that a process running a kernel from the
+cache imports none of the registries, neither rocket-fft nor scipy.fft, and that its result is bit for bit the
+one numba's own loading gives.
 
 Every jitted function of the package is made with :func:`cached_njit`, which imports this module before
-the first one is compiled; this is the package's only import of numba.
+the first one is compiled; this module and :mod:`~vtdaf.model.kernels.native_fft` are the package's only
+imports of numba.
 """
 
 from __future__ import annotations
@@ -43,6 +45,8 @@ import numba
 from numba.core import caching, entrypoints
 from numba.core.dispatcher import Dispatcher
 from numba.core.runtime import rtsys
+
+from vtdaf.model.kernels import native_fft
 
 #: The directory of the package whose files make the key.
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -100,15 +104,18 @@ class KernelCache(caching.FunctionCache):
     """numba's on-disk cache of one function, whose hits load the compiled code without refreshing the target.
 
     numba's :meth:`~numba.core.caching.FunctionCache.load_overload` refreshes the CPU target before every look
-    into the cache (see the module's docstring); here a hit needs the runtime only.  A miss refreshes the
-    target and runs the extensions' entry points first, as numba's dispatcher would have before typing the
-    arguments, so that the compilation that follows sees everything a compilation of numba's own sees."""
+    into the cache (see the module's docstring); here a hit needs the runtime and the FFT library only.  A miss
+    imports rocket-fft, refreshes the target and runs the extensions' entry points first, as numba's dispatcher
+    would have before typing the arguments, so that the compilation that follows sees everything a compilation
+    of numba's own sees."""
 
     def load_overload(self, sig, target_context):
         rtsys.initialize(target_context)  # the runtime (NRT) the compiled code allocates with
+        native_fft.load_library()  # the C symbols the cached code calls, before it is linked
         with self._guard_against_spurious_io_errors():
             cres = self._load_overload(sig, target_context)
         if cres is None:
+            native_fft.register_overloads()
             entrypoints.init_all()
             target_context.refresh()
         return cres

@@ -18,10 +18,11 @@ and psi = phi = 0 on the first step.
 
 from __future__ import annotations
 
-import importlib
-
 import numpy as np
-import scipy.fft
+# The kernel calls scipy.fft.dst.  Only numba's compiler needs scipy.fft (scipy imports it on first access) and
+# rocket-fft's registrations: a process that loads the kernels from the cache needs rocket-fft's C library
+# alone (vtdaf.model.kernels.native_fft).
+import scipy
 
 from vtdaf.model.kernels.cache import cached_njit
 from vtdaf.model.kernels.car import _car_accelerations, _interp
@@ -31,8 +32,6 @@ from vtdaf.model.kernels.layout import (FASTMATH, HIST_PER_FASTENER, HIST_WHEEL_
                                         TP_SLAB_W, TP_SPACING, TRACK_FULL, TRACK_RIGID_RAIL, VEH_G_HERTZ, Z_WHEEL,
                                         Work)
 from vtdaf.model.kernels.records import _record_wheels, _window_fasteners
-
-importlib.import_module("rocket_fft")  # registers scipy.fft for numba (not a name this module uses)
 
 
 @cached_njit(fastmath=FASTMATH)
