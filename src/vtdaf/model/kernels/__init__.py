@@ -15,7 +15,9 @@ package re-exports nothing):
 * :mod:`~vtdaf.model.kernels.car` and :mod:`~vtdaf.model.kernels.records`: the jitted pieces both kernels
   call, the half car's accelerations and the irregularity under a wheel, and what is recorded each step;
 * :mod:`~vtdaf.model.kernels.cache`: ``cached_njit``, numba's ``njit(cache=True)`` with the on-disk cache
-  keyed on every file of this package.
+  keyed on every file of this package;
+* :mod:`~vtdaf.model.kernels.native_fft`: rocket-fft's C library (the sine transforms) loaded for code from
+  that cache, without rocket-fft's Python side and the scipy.fft it imports.
 
 The cache.  numba keys a cached function on its own file alone, but the layout's constants and the helpers
 of :mod:`~vtdaf.model.kernels.car` and :mod:`~vtdaf.model.kernels.records` are compiled into the kernels
