@@ -5,12 +5,16 @@ For every lambda of the grid (seed 0) the 5 km/h scenario is run as the workflow
 
 * ``--method quasi_static_track``: the car on a quasi-static track (``solver.low_speed_method``,
   :mod:`vtdaf.model.low_speed`), time step ``solver.low_speed_dt_s`` (or ``--dt``);
-* ``--method explicit --dt 1.7e-4``: the explicit kernel at a longer step (``solver.low_speed_explicit_dt_s``).
+* ``--method explicit --dt 1.7e-4``: the explicit kernel at a longer step (``solver.low_speed_explicit_dt_s``);
+* ``--method explicit --dt 2.3e-4 --mass-scaling 600``: the same on the mass-scaled track
+  (``solver.low_speed_mass_scaling_Hz``, :mod:`vtdaf.model.mass_scaling`).
 
 Its DAF sample is formed as ``workflow/scripts/daf.py`` forms it (``daf_from_tables`` against the stored
 quasi-static reference) and compared with the stored explicit run's: the worst |DAF_new - DAF_explicit| over
 the fasteners and both bogies, and mu - 1 and beta of the Gumbel fit (paper Eq. 12, ``fit_gumbel_lsq``).  The
-acceptance is |dDAF| <= 1e-5 and mu - 1, beta within 5 %.
+acceptance is |dDAF| <= 1e-5 and mu - 1, beta within 5 %.  With ``--against-reference`` the comparison is with
+the explicit run at ``solver.dt_s`` without mass scaling (the reference), rerun here for every lambda, instead of
+the stored run (which is made at the config's low-speed step).
 
 The stored explicit runs' wall times are read from the workflow's logs (``logs/dynamics/lam*_s0.log``, where
 the stage ran two jobs on two cores); ``--rerun-explicit LAM`` reruns one of them here at solver.dt_s, alone.
@@ -19,6 +23,8 @@ Run (a finished workflow's results, e.g. a copy of the paper grid):
 
     python benchmarks/bench_low_speed.py --results results [--method quasi_static_track] [--order 2]
     python benchmarks/bench_low_speed.py --results results --method explicit --dt 1.7e-4 [--rerun-explicit 0.99]
+    python benchmarks/bench_low_speed.py --results results --method explicit --dt 2.3e-4 --mass-scaling 600 \
+        --against-reference
     python benchmarks/bench_low_speed.py --dt-study      # the quasi-static track's time step, on a short track
 """
 
@@ -53,19 +59,28 @@ def explicit_wall_from_log(results: Path, lam: float) -> float | None:
     return float(m.group(1)) if m else None
 
 
-def compare(results: Path, method: str, order: int, dt_s: float | None) -> None:
+def compare(results: Path, method: str, order: int, dt_s: float | None, mass_scaling_hz: float | None = None,
+            against_reference: bool = False) -> None:
     if method == "quasi_static_track":
         solver = {"low_speed_method": method, **({"low_speed_dt_s": dt_s} if dt_s else {})}
     else:
         solver = {"low_speed_method": method, "low_speed_explicit_dt_s": dt_s or 1.7e-4}
+    if mass_scaling_hz is not None:
+        solver["low_speed_mass_scaling_Hz"] = mass_scaling_hz
     cfg = load_config(overrides={"solver": solver})
+    ref_model = None
+    if against_reference:  # the explicit run at solver.dt_s on the track as it is
+        ref_model = build_model(load_config(overrides={"solver": {
+            "low_speed_method": "explicit", "low_speed_explicit_dt_s": 0.0, "low_speed_mass_scaling_Hz": 0.0}}))
     t0 = time.perf_counter()
     model = build_model(cfg)
     t_build = time.perf_counter() - t0
     reference = io.read_table(results / "reference" / "quasi_static.parquet")
     what = (f"quasi-static track, order {order}, dt = {cfg.solver.low_speed_dt_s:g} s" if method == "quasi_static_track"
-            else f"explicit, dt = {cfg.solver.low_speed_explicit_dt_s:g} s")
-    print(f"model build {t_build:.1f} s; {what}")
+            else f"explicit, dt = {cfg.solver.low_speed_explicit_dt_s:g} s, mass scaling above "
+                 f"{cfg.solver.low_speed_mass_scaling_Hz:g} Hz (0: none)")
+    print(f"model build {t_build:.1f} s; {what}; against "
+          + ("the explicit run at solver.dt_s, rerun here" if against_reference else f"the stored runs of {results}"))
     print(f"{'lambda':>7} {'max|dDAF|':>10} {'mean dDAF':>10} {'mu-1 expl':>10} {'mu-1 new':>10} {'d(mu-1)':>8} "
           f"{'beta expl':>10} {'beta new':>10} {'dbeta':>7} {'wall new':>8} {'wall expl':>9}")
     worst = {"daf": 0.0, "mu": 0.0, "beta": 0.0}
@@ -74,7 +89,15 @@ def compare(results: Path, method: str, order: int, dt_s: float | None) -> None:
         name = naming.scenario_id(V_KMH, lam, 0)
         profile = io.read_table(results / "irregularity" / f"lam{naming.number_name(lam)}_s0.parquet",
                                 tables.IRREGULARITY_PROFILE)
-        ref_daf = io.read_table(results / "daf" / f"{name}.parquet", tables.DAF)
+        w_exp = explicit_wall_from_log(results, lam)
+        if ref_model is None:
+            ref_daf = io.read_table(results / "daf" / f"{name}.parquet", tables.DAF)
+        else:
+            t0 = time.perf_counter()
+            ref_peaks, _, _ = ws.scenario_run(V_KMH, lam, 0, profile["x_m"].to_numpy(), profile["eta_m"].to_numpy(),
+                                              ref_model.cfg, model=ref_model)
+            w_exp = time.perf_counter() - t0
+            ref_daf = ws.daf_from_tables(pd.DataFrame(ref_peaks), reference, V_KMH, lam, 0, sigma0=cfg.daf.sigma0)
         t0 = time.perf_counter()
         if method == "explicit" and lam == LAMS[0]:
             run_dynamic(model, V_KMH, profile["eta_m"].to_numpy(), cfg.irregularity.dx_m, run_length_m=1.0)  # JIT
@@ -101,7 +124,6 @@ def compare(results: Path, method: str, order: int, dt_s: float | None) -> None:
         worst["daf"] = max(worst["daf"], dd)
         worst["mu"] = max(worst["mu"], abs(dmu))
         worst["beta"] = max(worst["beta"], abs(dbeta))
-        w_exp = explicit_wall_from_log(results, lam)
         print(f"{lam:7.3f} {dd:10.2e} {np.mean(d_new - d_ref):10.2e} {f_ref.mu - 1:10.3e} {f_new.mu - 1:10.3e} "
               f"{dmu:7.1f}% {f_ref.beta:10.3e} {f_new.beta:10.3e} {dbeta:6.1f}% {wall:7.2f}s "
               + (f"{w_exp:8.1f}s" if w_exp is not None else "       -"))
@@ -164,6 +186,10 @@ def main():
                     help="order of the quasi-static track's expansion (LS1)")
     ap.add_argument("--dt", type=float, default=None,
                     help="time step [s] (default solver.low_speed_dt_s; 1.7e-4 for --method explicit)")
+    ap.add_argument("--mass-scaling", type=float, default=None, metavar="HZ",
+                    help="solver.low_speed_mass_scaling_Hz of the new runs (default: the config's)")
+    ap.add_argument("--against-reference", action="store_true",
+                    help="compare with the explicit runs at solver.dt_s without mass scaling, rerun here")
     ap.add_argument("--rerun-explicit", type=float, default=None, metavar="LAM",
                     help="rerun the explicit 5 km/h run of this lambda and time it")
     ap.add_argument("--dt-study", action="store_true", help="the time-step study on a short track instead")
@@ -171,7 +197,7 @@ def main():
     if args.dt_study:
         dt_study()
         return
-    compare(args.results, args.method, args.order, args.dt)
+    compare(args.results, args.method, args.order, args.dt, args.mass_scaling, args.against_reference)
     if args.rerun_explicit is not None:
         rerun_explicit(args.results, args.rerun_explicit)
 

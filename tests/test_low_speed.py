@@ -15,9 +15,10 @@ from vtdaf.model.simulate import build_model, quasi_static_reference, run_dynami
 from vtdaf.model.prepared import SimulationError
 from vtdaf.model.system import rail_load_vector, static_solve, stress_influence_lines
 
-# The explicit 5 km/h reference at solver.dt_s = 1e-4 s (low_speed_explicit_dt_s 0; the default is 1.7e-4 s).
+# The explicit 5 km/h reference at solver.dt_s = 1e-4 s on the track as it is (low_speed_explicit_dt_s 0, no
+# mass scaling; the default is 2.3e-4 s on the track scaled above 600 Hz, tests/test_mass_scaling.py).
 SHORT = {"track": {"n_slabs": 9}, "solver": {"start_offset_m": 20.5, "run_length_m": 30.0,
-                                             "low_speed_explicit_dt_s": 0.0}}
+                                             "low_speed_explicit_dt_s": 0.0, "low_speed_mass_scaling_Hz": 0.0}}
 
 
 @pytest.fixture(scope="module")
@@ -121,14 +122,17 @@ def test_rough_rail_car_dynamics_and_the_known_gap(model, rough):
 
 
 def test_explicit_at_the_longer_step_matches_the_reference(model, rough):
-    """solver.low_speed_explicit_dt_s = 1.7e-4 s (below the stable 1.76e-4 s of this track) at 5 km/h: the DAF
-    within 1e-5 of the run at solver.dt_s = 1e-4 s on the lambda = 0.99 profile (measured 1.8e-6)."""
+    """solver.low_speed_explicit_dt_s = 1.7e-4 s (below the stable 1.76e-4 s of this track, without mass
+    scaling) at 5 km/h: the DAF within 1e-5 of the run at solver.dt_s = 1e-4 s on the lambda = 0.99 profile
+    (measured 1.8e-6)."""
     eta, explicit = rough
     cfg = from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_explicit_dt_s": 1.7e-4}})
     longer = build_model(cfg)
     run = run_dynamic(longer, 5.0, eta, 0.025)
     assert run.dt_s == 1.7e-4 and run_dynamic(longer, 50.0, eta, 0.025, run_length_m=0.5).dt_s == 1e-4
-    assert explicit.dt_s == 1e-4 and from_dict({}).solver.low_speed_explicit_dt_s == 1.7e-4  # the default
+    assert explicit.dt_s == 1e-4
+    defaults = from_dict({}).solver  # the default: a longer step on the mass-scaled track
+    assert (defaults.low_speed_explicit_dt_s, defaults.low_speed_mass_scaling_Hz) == (2.3e-4, 600.0)
     ref = quasi_static_reference(model)
     assert np.max(np.abs(daf(model, run, ref) - daf(model, explicit, ref))) < 1e-5
 

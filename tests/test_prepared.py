@@ -48,9 +48,11 @@ def test_a_run_on_the_loaded_file_is_the_built_models_run(model, saved, v_kmh, l
     a = run_dynamic(model, v_kmh, eta, 0.025, monitored=monitored)
     b = prepared.run(loaded, v_kmh, eta, 0.025, monitored=monitored)
     assert not _same_run(a, b)
-    assert a.n_steps == b.n_steps > 0 and b.stability == model.stability()
-    # 5 km/h takes the low-speed explicit step (1.7e-4 s by default), the others solver.dt_s
-    assert b.dt_s == (1.7e-4 if v_kmh <= 5.0 else 1e-4)
+    # 5 km/h takes the low-speed explicit step (2.3e-4 s by default) on the mass-scaled track, the others
+    # solver.dt_s on the track as it is
+    low = v_kmh <= 5.0
+    assert a.n_steps == b.n_steps > 0 and b.stability == model.stability(scaled=low)
+    assert b.dt_s == (2.3e-4 if low else 1e-4)
 
 
 def test_the_file_keeps_every_array_and_refuses_another_config(model, saved):
@@ -87,10 +89,17 @@ def test_the_start_is_the_static_equilibrium_of_the_built_model(model):
 
 
 def test_an_unstable_step_is_refused_when_the_model_is_prepared():
-    fast = build_model(from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_explicit_dt_s": 5e-4}}))
+    fast = build_model(from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_explicit_dt_s": 5e-4,
+                                                      "low_speed_mass_scaling_Hz": 0.0}}))
     with pytest.raises(SimulationError, match=r"config: solver.low_speed_explicit_dt_s = 0.0005 s is unstable; "
                                               r"the limit is 0.000175\d s"):
         fast.prepared()
+    # on the track scaled above 600 Hz (the default), against that track's limit (lower here than the paper
+    # track's 2.62e-4 s: the car starts near the rail's simply supported end)
+    scaled = build_model(from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_explicit_dt_s": 5e-4}}))
+    with pytest.raises(SimulationError, match=r"config: solver.low_speed_explicit_dt_s = 0.0005 s is unstable; "
+                                              r"the limit is 0.000244\d s"):
+        scaled.prepared()
     # the quasi-static track runs the low speeds instead: the explicit low-speed step is then not used
     qs = build_model(from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_explicit_dt_s": 5e-4,
                                                     "low_speed_method": "quasi_static_track"}}))
@@ -153,14 +162,16 @@ print(heavy)
 
 
 def test_the_time_step_table_says_how_each_speed_is_integrated(model, tmp_path):
-    """results/model/time_steps.parquet: 5 km/h at the low-speed step, the others at solver.dt_s, the steps
-    the run length takes (30 m at 5/3.6 m/s x 1.7e-4 s = 127,059; at 400/3.6 m/s x 1e-4 s = 2,700), the
-    quasi-static track's speeds without an explicit step; the same bytes as the DataFrame writer's."""
+    """results/model/time_steps.parquet: 5 km/h at the low-speed step on the mass-scaled track, the others at
+    solver.dt_s, the steps the run length takes (30 m at 5/3.6 m/s x 2.3e-4 s = 93,913; at 400/3.6 m/s x 1e-4 s
+    = 2,700), each beside its track's stable step; the quasi-static track's speeds without an explicit step;
+    the same bytes as the DataFrame writer's."""
     cols = prepared.time_step_columns(model.prepared(), [5, 400])
-    assert list(cols["method"]) == ["explicit", "explicit"] and list(cols["dt_s"]) == [1.7e-4, 1e-4]
-    assert list(cols["n_steps"]) == [127059, 2700]
-    assert np.all(cols["stable_dt_s"] == model.stability().dt_max_s) and set(cols["governing"]) == {"rail"}
-    assert np.allclose(cols["highest_frequency_Hz"], model.stability().omega_max_rad_s / (2 * np.pi), rtol=1e-15)
+    assert list(cols["method"]) == ["explicit", "explicit"] and list(cols["dt_s"]) == [2.3e-4, 1e-4]
+    assert list(cols["n_steps"]) == [93913, 2700] and list(cols["mass_scaling_Hz"]) == [600.0, 0.0]
+    lims = [model.stability(scaled=True), model.stability()]
+    assert list(cols["stable_dt_s"]) == [lim.dt_max_s for lim in lims] and set(cols["governing"]) == {"rail"}
+    assert np.allclose(cols["highest_frequency_Hz"], [lim.omega_max_rad_s / (2 * np.pi) for lim in lims], rtol=1e-15)
     qs = build_model(from_dict({**SHORT, "solver": {**SHORT["solver"], "low_speed_method": "quasi_static_track"}}))
     cols_qs = prepared.time_step_columns(qs.prepared(), [5, 400])
     assert list(cols_qs["method"]) == ["quasi_static_track", "explicit"] and np.isnan(cols_qs["dt_s"][0])

@@ -15,9 +15,10 @@ from vtdaf.config import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: ``from_dict().config_hash()`` of the commit before vehicle.preset, vehicle.car_length_m and train existed:
-#: the default run's Parquet metadata must not change.
-DEFAULT_HASH = "758b29715ec83554"
+#: ``from_dict().config_hash()``: vehicle.preset, vehicle.car_length_m and train left it as it was before they
+#: existed (758b29715ec83554, the default run's Parquet metadata unchanged); the low-speed defaults of
+#: solver.low_speed_explicit_dt_s and solver.low_speed_mass_scaling_Hz (2.3e-4 s, 600 Hz) changed it to this.
+DEFAULT_HASH = "d14be241447ddaf1"
 
 # Each preset's values as its source prints them (the conversions, where one is needed, written out).
 SOURCES = {

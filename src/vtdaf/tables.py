@@ -116,8 +116,8 @@ class _Keep(dict):
 
 TIME_STEPS = Table(
     "time_steps", "The time step of every run speed: the step used, the stable limit and the mode that sets it.",
-    {"v_kmh": "km/h", "method": "-", "dt_s": "s", "n_steps": "-", "stable_dt_s": "s", "highest_frequency_Hz": "Hz",
-     "damping_ratio": "-", "governing": "-"},
+    {"v_kmh": "km/h", "method": "-", "dt_s": "s", "n_steps": "-", "mass_scaling_Hz": "Hz", "stable_dt_s": "s",
+     "highest_frequency_Hz": "Hz", "damping_ratio": "-", "governing": "-"},
     keys=("v_kmh",), path="model/time_steps.parquet", writer="workflow/scripts/model.py")
 
 IRREGULARITY_PROFILE = Table(

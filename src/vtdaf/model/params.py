@@ -254,8 +254,20 @@ SPEC: dict[str, dict[str, Param]] = {
         # and the wheel on its Hertz spring, not by the speed; solver.dt_s = 1e-4 s is for the high speeds'
         # short-wave excitation.  At 5 km/h 1.7e-4 s changes the DAF by <= 4e-6 against 1e-4 s over the paper
         # grid (docs/benchmarks.md) and saves 40 % of the grid's time steps; not in the paper, which gives no step.
-        "low_speed_explicit_dt_s": _nonneg(1.7e-4, "s", "Time step of the explicit runs at or below "
+        # With the track's modes above 600 Hz made heavier (the next key) the stable step is 2.62e-4 s on the
+        # paper's track (2.44e-4 s with the worn Hertz constant, the lowest of the sensitivity readings and
+        # vehicles), and 2.3e-4 s moves the 5 km/h DAF by <= 7.6e-6 against the reference (1e-4 s, no
+        # scaling) over the paper's 12 lambda (docs/benchmarks.md).  Without the scaling the stable step is
+        # 1.80e-4 s, and 1.7e-4 s was the default (<= 4.0e-6).
+        "low_speed_explicit_dt_s": _nonneg(2.3e-4, "s", "Time step of the explicit runs at or below "
                                            "solver.low_speed_max_kmh; 0: solver.dt_s (the reference)"),
+        # Selective mass scaling (vtdaf.model.mass_scaling; Olovsson, Simonsson & Unosson, IJNME 63 (2005)
+        # 1436-1445): the track modes whose own frequency is above the cut-off made heavy enough to vibrate at
+        # it, so that the low-speed step may be longer; nothing at 5 km/h excites them.  Not in the paper.
+        "low_speed_mass_scaling_Hz": _nonneg(600.0, "Hz", "Track modes above this own frequency are made heavier "
+                                             "to vibrate at it in the explicit runs at or below "
+                                             "solver.low_speed_max_kmh (selective mass scaling, "
+                                             "vtdaf.model.mass_scaling); 0: none (the reference)"),
     },
     "daf": {
         # Eq. 11: sigma_0 is the quasi-static stress (the v -> 0 limit, solved exactly) or a 5 km/h run.

@@ -38,7 +38,7 @@ BLOWUP_M = 0.1  # a wheel or rail displacement beyond this ends a run [m]
 #: Half the distance over which the static start is differenced to give the start velocities [m].
 START_HALF_STEP_M = 0.005
 #: Version of the .npz layout written by :func:`save`.
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 
 class SimulationError(RuntimeError):
@@ -136,6 +136,10 @@ class Prepared:
     (3, 4) the track's static modal displacements and the rail displacement under each wheel [m] with the
     static wheel loads on it and the car centre at ``x_c0`` and ``x_c0 ± START_HALF_STEP_M`` (the run's
     start; they do not depend on the profile).  Both are None where only the kernel arrays were asked for.
+    With ``solver.low_speed_mass_scaling_Hz`` > 0, ``low_speed_inv_mass`` holds the kernel's inverse modal
+    masses of the low-speed runs (rail, slabs, bases: :mod:`vtdaf.model.mass_scaling`) and
+    ``low_speed_stability`` the stable step of that scaled system (None beside the kernel arrays alone);
+    without, both are None.
     """
 
     cfg: ModelConfig
@@ -150,6 +154,8 @@ class Prepared:
     stability: StabilityLimit | None = None
     start_q: np.ndarray | None = None
     start_wr: np.ndarray | None = None
+    low_speed_inv_mass: tuple | None = None
+    low_speed_stability: StabilityLimit | None = None
 
 
 # --- one run ------------------------------------------------------------------------------------------
@@ -163,6 +169,15 @@ def run_method(cfg: ModelConfig, v_kmh: float, track_mode: int = TRACK_FULL,
     if v_kmh <= s.low_speed_max_kmh and track_mode == TRACK_FULL and load_mode == LOAD_VEHICLE:
         return s.low_speed_method
     return "explicit"
+
+
+def mass_scaled(cfg: ModelConfig, v_kmh: float, track_mode: int = TRACK_FULL, load_mode: int = LOAD_VEHICLE) -> bool:
+    """Whether an explicit run at ``v_kmh`` [km/h] is made on the mass-scaled track
+    (:mod:`vtdaf.model.mass_scaling`): with ``solver.low_speed_mass_scaling_Hz`` > 0, at or below
+    ``solver.low_speed_max_kmh``, the car on the whole track (the runs the low-speed step is for)."""
+    s = cfg.solver
+    return (s.low_speed_mass_scaling_Hz > 0 and v_kmh <= s.low_speed_max_kmh and track_mode == TRACK_FULL
+            and load_mode == LOAD_VEHICLE)
 
 
 def time_step(cfg: ModelConfig, v_kmh: float, dt_s: float | None, lim: StabilityLimit, label: str) -> float:
@@ -180,12 +195,16 @@ def time_step(cfg: ModelConfig, v_kmh: float, dt_s: float | None, lim: Stability
     return dt
 
 
-def check_time_steps(cfg: ModelConfig, lim: StabilityLimit) -> None:
+def check_time_steps(cfg: ModelConfig, lim: StabilityLimit, low_lim: StabilityLimit | None = None) -> None:
     """Refuse, before any run, a ``solver.dt_s`` or (where the explicit method runs the low speeds)
-    ``solver.low_speed_explicit_dt_s`` above the stable step ``lim`` of the whole track with the car."""
+    ``solver.low_speed_explicit_dt_s`` above the stable step ``lim`` of the whole track with the car, or
+    ``low_lim`` of the mass-scaled one where the low speeds run on it (:func:`mass_scaled`)."""
     time_step(cfg, math.inf, None, lim, "config")
     if cfg.solver.low_speed_method == "explicit":
-        time_step(cfg, cfg.solver.low_speed_max_kmh, None, lim, "config")
+        v = cfg.solver.low_speed_max_kmh
+        if mass_scaled(cfg, v) and low_lim is None:
+            raise ValueError("check_time_steps: the low-speed runs are mass-scaled; give their stable step")
+        time_step(cfg, v, None, low_lim if mass_scaled(cfg, v) else lim, "config")
 
 
 def check_inputs(v_kmh: float, profile: np.ndarray, profile_x0: float, profile_dx: float, label: str) -> None:
@@ -221,7 +240,7 @@ def convected_start(train: Train, q3: np.ndarray, wr3: np.ndarray, x_c: float, p
 def run_args(prep: Prepared, speed_m_s: float, profile: np.ndarray, profile_dx: float, *, profile_x0: float = 0.0,
              ramp_m: float | None = None, track_mode: int = TRACK_FULL, load_mode: int = LOAD_VEHICLE,
              p_const: np.ndarray | None = None, x_c0: float | None = None, monitored=(),
-             hist_stride: int = 1) -> Run:
+             hist_stride: int = 1, inv_mass: tuple | None = None) -> Run:
     """The kernels' :class:`vtdaf.model.kernels.layout.Run` group (see :func:`vtdaf.model.simulate.kernel_args`).
     Scalars are cast to float and int here so that every caller hits the same compiled kernel."""
     train, cfg = prep.train, prep.cfg
@@ -233,7 +252,17 @@ def run_args(prep: Prepared, speed_m_s: float, profile: np.ndarray, profile_dx: 
         profile=np.ascontiguousarray(profile, dtype=float), prof_x0=float(profile_x0), prof_dx=float(profile_dx),
         ramp=float(cfg.solver.ramp_length_m if ramp_m is None else ramp_m),
         active_w=float(cfg.solver.active_window_m), window_m=float(prep.window_m), blowup_m=BLOWUP_M,
-        monitored=np.asarray(monitored, dtype=np.int64), hist_stride=int(hist_stride))
+        monitored=np.asarray(monitored, dtype=np.int64), hist_stride=int(hist_stride),
+        **_inv_mass_fields(inv_mass))
+
+
+def _inv_mass_fields(inv_mass: tuple | None) -> dict:
+    """The Run's inverse modal masses: ``inv_mass`` (rail, slabs, bases: :attr:`Prepared.low_speed_inv_mass`),
+    or the empty arrays of the unscaled model."""
+    if inv_mass is None:
+        return dict(inv_mass_rail=np.zeros(0), inv_mass_slab=np.zeros((0, 0)), inv_mass_base=np.zeros((0, 0)))
+    r, s, b = (np.ascontiguousarray(a, dtype=float) for a in inv_mass)
+    return dict(inv_mass_rail=r, inv_mass_slab=s, inv_mass_base=b)
 
 
 def monitored_fasteners(prep: Prepared, monitored: list[int] | None, label: str) -> np.ndarray:
@@ -269,15 +298,19 @@ def dynamic_run(prep: Prepared, v_kmh: float, dt: float, n_steps: int, wall: flo
 
 def integrate(prep: Prepared, v_kmh: float, dt: float, n_steps: int, state: State, profile: np.ndarray,
               profile_dx: float, *, profile_x0: float, ramp_m: float, track_mode: int, load_mode: int,
-              p_const: np.ndarray, monitored: list[int] | None, lim, label: str) -> DynamicRun:
+              p_const: np.ndarray, monitored: list[int] | None, lim, label: str,
+              inv_mass: tuple | None = None) -> DynamicRun:
     """Call the explicit kernel for ``n_steps`` steps of ``dt`` [s] from ``state`` (copied) and shape its
-    outputs; a non-finite value or a runaway is raised as :class:`SimulationError` with the time it happened."""
+    outputs; a non-finite value or a runaway is raised as :class:`SimulationError` with the time it happened.
+    ``inv_mass``: the mass-scaled track's inverse modal masses (:attr:`Prepared.low_speed_inv_mass`), or
+    None for the track as it is."""
     state = State(*(np.array(a, dtype=float, copy=True) for a in state))
     mon = monitored_fasteners(prep, monitored, label)
     stride = history_stride(prep.cfg, n_steps)
     out = output_arrays(prep.sizes.n_dst, n_steps // stride, mon.size, prep.train.n_cars)
     run = run_args(prep, v_kmh * KMH, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp_m,
-                   track_mode=track_mode, load_mode=load_mode, p_const=p_const, monitored=mon, hist_stride=stride)
+                   track_mode=track_mode, load_mode=load_mode, p_const=p_const, monitored=mon, hist_stride=stride,
+                   inv_mass=inv_mass)
     t0 = time.perf_counter()
     status, step = run_kernel(n_steps, dt, run, prep.track_args, state, out)
     wall = time.perf_counter() - t0
@@ -307,7 +340,9 @@ def run(prep: Prepared, v_kmh: float, profile: np.ndarray, profile_dx: float, *,
     label = label or f"v={v_kmh:g} km/h"
     check_inputs(v_kmh, profile, profile_x0, profile_dx, label)
     cfg = prep.cfg
-    dt = time_step(cfg, v_kmh, None, prep.stability, label)
+    scaled = mass_scaled(cfg, v_kmh)
+    lim = prep.low_speed_stability if scaled else prep.stability
+    dt = time_step(cfg, v_kmh, None, lim, label)
     n_steps = n_steps_of(cfg, v_kmh, dt)
     ramp = cfg.solver.ramp_length_m
     px = profile_x0 + profile_dx * np.arange(profile.size)
@@ -315,8 +350,8 @@ def run(prep: Prepared, v_kmh: float, profile: np.ndarray, profile_dx: float, *,
                             True, prep.sizes)
     return integrate(prep, v_kmh, dt, n_steps, state, profile, profile_dx, profile_x0=profile_x0, ramp_m=ramp,
                      track_mode=TRACK_FULL, load_mode=LOAD_VEHICLE,
-                     p_const=np.zeros(prep.train.wheel_offsets.size), monitored=monitored, lim=prep.stability,
-                     label=label)
+                     p_const=np.zeros(prep.train.wheel_offsets.size), monitored=monitored, lim=lim,
+                     label=label, inv_mass=prep.low_speed_inv_mass if scaled else None)
 
 
 def warm_up(prep: Prepared) -> float:
@@ -337,18 +372,24 @@ def warm_up(prep: Prepared) -> float:
 
 def time_step_columns(prep: Prepared, speeds_kmh) -> dict:
     """How the runs at ``speeds_kmh`` [km/h] are integrated by the config: the method, the time step [s] and
-    the number of steps of the explicit runs (NaN and 0 for another method), beside the stable step of the
-    whole track with the car and its governing mode; units :data:`vtdaf.tables.TIME_STEPS`."""
-    cfg, lim = prep.cfg, prep.stability
+    the number of steps of the explicit runs (NaN and 0 for another method), the mass-scaling cut-off of the
+    track they run on (0: none; :mod:`vtdaf.model.mass_scaling`), beside the stable step of that track with
+    the car and its governing mode; units :data:`vtdaf.tables.TIME_STEPS`."""
+    cfg = prep.cfg
     v = np.array([float(x) for x in speeds_kmh])
     methods = [run_method(cfg, x) for x in v]
-    dt = np.array([time_step(cfg, x, None, lim, "config") if m == "explicit" else np.nan for x, m in zip(v, methods)])
+    scaled = [m == "explicit" and mass_scaled(cfg, x) for x, m in zip(v, methods)]
+    lims = [prep.low_speed_stability if sc else prep.stability for sc in scaled]
+    dt = np.array([time_step(cfg, x, None, lim, "config") if m == "explicit" else np.nan
+                   for x, m, lim in zip(v, methods, lims)])
     steps = np.array([n_steps_of(cfg, x, d) if m == "explicit" else 0 for x, d, m in zip(v, dt, methods)],
                      dtype=np.int64)
-    n = v.size
     return {"v_kmh": v, "method": np.array(methods, dtype=object), "dt_s": dt, "n_steps": steps,
-            "stable_dt_s": np.full(n, lim.dt_max_s), "highest_frequency_Hz": np.full(n, lim.omega_max_rad_s / (2 * np.pi)),
-            "damping_ratio": np.full(n, lim.xi_at_max), "governing": np.array([lim.governing] * n, dtype=object)}
+            "mass_scaling_Hz": np.array([cfg.solver.low_speed_mass_scaling_Hz if sc else 0.0 for sc in scaled]),
+            "stable_dt_s": np.array([lim.dt_max_s for lim in lims]),
+            "highest_frequency_Hz": np.array([lim.omega_max_rad_s / (2 * np.pi) for lim in lims]),
+            "damping_ratio": np.array([lim.xi_at_max for lim in lims]),
+            "governing": np.array([lim.governing for lim in lims], dtype=object)}
 
 
 # --- the run's tables, as columns (pandas-free; vtdaf.model.scenario makes DataFrames of them) -------------
@@ -398,12 +439,20 @@ def save(prep: Prepared, path) -> None:
         raise ValueError("save: the prepared model needs its stable step and static start")
     meta = {"format_version": FORMAT_VERSION, "config": prep.cfg.to_dict(), "config_hash": prep.cfg.config_hash(),
             "x_c0": prep.x_c0, "window_m": prep.window_m, "sizes": list(prep.sizes),
-            "static_wheel_load": prep.car.static_wheel_load, "stability": list(prep.stability)}
+            "static_wheel_load": prep.car.static_wheel_load, "stability": list(prep.stability),
+            "low_speed_stability": None if prep.low_speed_stability is None else list(prep.low_speed_stability)}
     arrays = {f"track_{k}": np.asarray(v) for k, v in prep.track_args._asdict().items()}
     arrays.update(car_veh=prep.car.veh, car_wheel_offsets=prep.car.wheel_offsets, fastener_x=prep.fastener_x,
                   daf_fasteners=prep.daf_fasteners, start_q=prep.start_q, start_wr=prep.start_wr,
                   meta=np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8))
+    if prep.low_speed_inv_mass is not None:
+        arrays.update({f"low_speed_inv_mass_{part}": a
+                       for part, a in zip(INV_MASS_PARTS, prep.low_speed_inv_mass, strict=True)})
     save_arrays(path, arrays)
+
+
+#: The parts of :attr:`Prepared.low_speed_inv_mass`, in order (the file's ``low_speed_inv_mass_*`` arrays).
+INV_MASS_PARTS = ("rail", "slab", "base")
 
 
 def save_arrays(path, arrays: dict) -> None:
@@ -450,9 +499,17 @@ def load(path, cfg: ModelConfig | None = None) -> Prepared:
         car = HalfCar(veh=arr("car_veh"), wheel_offsets=arr("car_wheel_offsets"),
                       static_wheel_load=float(meta["static_wheel_load"]))
         st = meta["stability"]
+        low = meta["low_speed_stability"]
+        inv = None if "low_speed_inv_mass_rail" not in z else tuple(arr(f"low_speed_inv_mass_{p}") for p in INV_MASS_PARTS)
         cfg = cfg if cfg is not None else from_dict(meta["config"])
         return Prepared(cfg=cfg, car=car, train=train_of(cfg, car),
                         track_args=Track(**fields), sizes=Sizes(*meta["sizes"]), fastener_x=arr("fastener_x"),
                         daf_fasteners=arr("daf_fasteners"), x_c0=float(meta["x_c0"]), window_m=float(meta["window_m"]),
-                        stability=StabilityLimit(float(st[0]), float(st[1]), float(st[2]), str(st[3])),
-                        start_q=arr("start_q"), start_wr=arr("start_wr"))
+                        stability=_limit(st),
+                        start_q=arr("start_q"), start_wr=arr("start_wr"), low_speed_inv_mass=inv,
+                        low_speed_stability=None if low is None else _limit(low))
+
+
+def _limit(values) -> StabilityLimit:
+    """A :class:`StabilityLimit` from its JSON list."""
+    return StabilityLimit(float(values[0]), float(values[1]), float(values[2]), str(values[3]))

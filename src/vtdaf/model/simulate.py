@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vtdaf.model import low_speed
+from vtdaf.model import low_speed, mass_scaling
 from vtdaf.model import prepared as prep_mod
 from vtdaf.model.kernels.layout import (LOAD_CONSTANT, LOAD_VEHICLE, N_TP, STATUS_BLOWUP, STATUS_NONFINITE,
                                         STATUS_NO_CONVERGENCE, STATUS_OK, TP_BASE_W, TP_CF, TP_CP, TP_CS, TP_KF, TP_KP,
@@ -56,17 +56,25 @@ class Model:
         """Car-centre position at t = 0 [m] (the leading wheelset stands at solver.start_offset_m)."""
         return self.cfg.solver.start_offset_m - self.car.wheel_offsets[0]
 
-    def stability(self, track_mode: int = TRACK_FULL, with_car: bool = True):
-        """Stable time step of the system the kernel integrates in this track and load mode.
+    def stability(self, track_mode: int = TRACK_FULL, with_car: bool = True, scaled: bool = False):
+        """Stable time step of the system the kernel integrates in this track and load mode; with ``scaled``,
+        of the track mass-scaled for the low-speed runs (:meth:`low_speed_inv_mass`).
 
         With the lead car alone for a train: the cars are not coupled, and the highest modes (a wheelset on
         its contact spring over the rail) are local to each wheel, so that the other cars do not move them."""
-        key = (track_mode, with_car)
+        cutoff = self.cfg.solver.low_speed_mass_scaling_Hz if scaled else 0.0
+        key = (track_mode, with_car) if not scaled else (track_mode, with_car, cutoff)
         if key not in self._stability:
             x_w = self.x_centre0() + self.car.wheel_offsets
             self._stability[key] = stable_time_step(self.track, self.system, self.car if with_car else None,
-                                                    x_w, track_mode=track_mode)
+                                                    x_w, track_mode=track_mode,
+                                                    inv_mass=self.low_speed_inv_mass() if scaled else None)
         return self._stability[key]
+
+    def low_speed_inv_mass(self) -> np.ndarray:
+        """1 / the modal mass of every track DOF in the low-speed runs (:mod:`vtdaf.model.mass_scaling`, cut-off
+        ``solver.low_speed_mass_scaling_Hz``, which must be > 0)."""
+        return mass_scaling.inverse_modal_masses(self.system, self.cfg.solver.low_speed_mass_scaling_Hz)
 
     def verify_time_steps(self) -> StabilityLimit:
         """Check the config's explicit time steps (``solver.dt_s`` and, where it applies,
@@ -76,13 +84,26 @@ class Model:
         :meth:`stability` would find).  SimulationError naming the key when it is unstable.  A calibration
         calls this on each of its many models, where the bisection would cost more than the runs."""
         s = self.cfg.solver
+        low = s.low_speed_method == "explicit" and s.low_speed_explicit_dt_s > 0
+        scaled_low = low and prep_mod.mass_scaled(self.cfg, s.low_speed_max_kmh)
         steps = [("solver.dt_s", s.dt_s)]
-        if s.low_speed_method == "explicit" and s.low_speed_explicit_dt_s > 0:
+        if low and not scaled_low:
             steps.append(("solver.low_speed_explicit_dt_s", s.low_speed_explicit_dt_s))
         key, dt = max(steps, key=lambda kv: kv[1])
+        x_w = self.x_centre0() + self.car.wheel_offsets
+        if scaled_low:  # the low-speed step, checked on the mass-scaled track it runs on
+            key_low = (TRACK_FULL, True, s.low_speed_mass_scaling_Hz)
+            if key_low not in self._stability:
+                lim = verified_time_step(self.track, self.system, self.car, x_w, s.low_speed_explicit_dt_s,
+                                         track_mode=TRACK_FULL, inv_mass=self.low_speed_inv_mass())
+                if lim is None:
+                    raise SimulationError(f"solver.low_speed_explicit_dt_s = {s.low_speed_explicit_dt_s:g} s is "
+                                          f"unstable for this model with solver.low_speed_mass_scaling_Hz = "
+                                          f"{s.low_speed_mass_scaling_Hz:g} (Zhai's method psi = phi = 0.5, the "
+                                          f"criterion of Model.stability)")
+                self._stability[key_low] = lim
         key_stab = (TRACK_FULL, True)
         if key_stab not in self._stability:
-            x_w = self.x_centre0() + self.car.wheel_offsets
             lim = verified_time_step(self.track, self.system, self.car, x_w, dt, track_mode=TRACK_FULL)
             if lim is None:
                 raise SimulationError(f"{key} = {dt:g} s is unstable for this model (Zhai's method psi = phi = "
@@ -130,9 +151,11 @@ class Model:
                 xc, h = self.x_centre0(), START_HALF_STEP_M
                 loads = np.full(self.train.wheel_offsets.size, self.car.static_wheel_load)
                 q3, wr3 = zip(*(_static_track(self, x, TRACK_FULL, loads) for x in (xc, xc + h, xc - h)))
-                prep_mod.check_time_steps(self.cfg, self.stability())
+                low = self.stability(scaled=True) if base.low_speed_inv_mass is not None else None
+                prep_mod.check_time_steps(self.cfg, self.stability(), low)
                 self._prepared[key] = Prepared(**{**base.__dict__, "stability": self.stability(),
-                                                   "start_q": np.array(q3), "start_wr": np.array(wr3)})
+                                                   "start_q": np.array(q3), "start_wr": np.array(wr3),
+                                                   "low_speed_stability": low})
             else:
                 t, system = self.track, self.system
                 # Fasteners are numbered along the track, so each slab's are a contiguous range starting here.
@@ -145,9 +168,13 @@ class Model:
                     slab_len=float(t.slab_modes.length_m), base_x0=t.base_x0,
                     base_len=float(t.base_modes.length_m), slab_f_start=slab_f_start)
                 sizes = Sizes(system.n_rail, system.n_slab_dof, t.n_slabs, t.n_bases, t.n_dst)
+                inv = None
+                if self.cfg.solver.low_speed_mass_scaling_Hz > 0:
+                    inv = mass_scaling.kernel_arrays(self.low_speed_inv_mass(), system, t.n_dst, t.n_slabs, t.n_bases)
                 self._prepared[key] = Prepared(
                     cfg=self.cfg, car=self.car, train=self.train, track_args=track, sizes=sizes, fastener_x=t.fastener_x,
-                    daf_fasteners=self.daf_fasteners(), x_c0=self.x_centre0(), window_m=self.window_m)
+                    daf_fasteners=self.daf_fasteners(), x_c0=self.x_centre0(), window_m=self.window_m,
+                    low_speed_inv_mass=inv)
         return self._prepared[key]
 
 
@@ -267,7 +294,8 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
         return run_quasi_static_track(model, v_kmh, profile, profile_dx, profile_x0=profile_x0, dt_s=dt_s,
                                       run_length_m=run_length_m, monitored=monitored, label=label)
     cfg = model.cfg
-    lim = model.stability(track_mode, load_mode == LOAD_VEHICLE)
+    scaled = prep_mod.mass_scaled(cfg, v_kmh, track_mode, load_mode)
+    lim = model.stability(track_mode, load_mode == LOAD_VEHICLE, scaled=scaled)
     dt = prep_mod.time_step(cfg, v_kmh, dt_s, lim, label)
     n_steps = prep_mod.n_steps_of(cfg, v_kmh, dt, run_length_m)
     ramp = cfg.solver.ramp_length_m
@@ -277,7 +305,8 @@ def run_dynamic(model: Model, v_kmh: float, profile: np.ndarray, profile_dx: flo
         model, profile_x0, profile_dx, profile, v_kmh * KMH, ramp, track_mode, load_mode, p_const)
     return prep_mod.integrate(model.prepared(full=False), v_kmh, dt, n_steps, state, profile, profile_dx,
                               profile_x0=profile_x0, ramp_m=ramp, track_mode=track_mode, load_mode=load_mode,
-                              p_const=p_const, monitored=monitored, lim=lim, label=label)
+                              p_const=p_const, monitored=monitored, lim=lim, label=label,
+                              inv_mass=model.prepared(full=False).low_speed_inv_mass if scaled else None)
 
 
 #: Newton tolerance of the quasi-static contact [N]: far below anything a stress peak resolves (1e-9 of a

@@ -185,7 +185,7 @@ def _zhai_radius_projected(w2: np.ndarray, c: np.ndarray, dt: float) -> float:
 
 def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None,
                      x_wheels: np.ndarray | None, load_factor: float = 2.0, track_mode: int = TRACK_FULL,
-                     n_modes: int = 24, safety: float = 0.95) -> StabilityLimit:
+                     n_modes: int = 24, safety: float = 0.95, inv_mass: np.ndarray | None = None) -> StabilityLimit:
     """Stable time step of the coupled system from its highest natural frequencies.
 
     The contact is linearised at ``load_factor`` times the static wheel load (the Hertz stiffness grows as
@@ -195,23 +195,26 @@ def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None
     by bisection.  ``safety`` covers what the projection leaves out (the coupling to lower modes).
 
     ``track_mode`` follows :mod:`vtdaf.model.kernels.layout`: 0 the whole track, 1 the rail alone on a rigid
-    substructure, 2 a rigid rail (the wheels on their contacts only).
+    substructure, 2 a rigid rail (the wheels on their contacts only).  ``inv_mass`` (one value per DOF of
+    ``system``): the track's modes made heavier by :mod:`vtdaf.model.mass_scaling` (modal masses 1 /
+    ``inv_mass``); None for the track as it is.
     """
-    w2, cp, w_max, xi, where = _highest_modes(track, system, car, x_wheels, load_factor, track_mode, n_modes)
+    w2, cp, w_max, xi, where = _highest_modes(track, system, car, x_wheels, load_factor, track_mode, n_modes,
+                                              inv_mass=inv_mass)
     lo = _largest_stable_step(lambda h: _zhai_radius_projected(w2, cp, h), 2.0 / w_max, 50)
     return StabilityLimit(safety * lo, w_max, xi, where)
 
 
 def verified_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None, x_wheels: np.ndarray | None,
                        dt_s: float, load_factor: float = 2.0, track_mode: int = TRACK_FULL, n_modes: int = 24,
-                       safety: float = 0.95) -> StabilityLimit | None:
+                       safety: float = 0.95, inv_mass: np.ndarray | None = None) -> StabilityLimit | None:
     """``dt_s`` [s] checked against the same criterion as :func:`stable_time_step` with one spectral radius
     instead of its bisection: the limit ``StabilityLimit(dt_s, ...)`` when the one-step map at
     ``dt_s / safety`` has spectral radius <= 1 (then ``dt_s`` is at most the step :func:`stable_time_step`
     finds, to the bisection's resolution), None when it has not.  For the many short evaluations of a
     calibration, where the bisection would cost more than the runs."""
     w2, cp, w_max, xi, where = _highest_modes(track, system, car, x_wheels, load_factor, track_mode, n_modes,
-                                              dense_max=DENSE_MODES_MAX)
+                                              dense_max=DENSE_MODES_MAX, inv_mass=inv_mass)
     if _zhai_radius_projected(w2, cp, dt_s / safety) <= 1.0 + 1e-10:
         return StabilityLimit(float(dt_s), w_max, xi, where)
     return None
@@ -223,22 +226,29 @@ def verified_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | No
 DENSE_MODES_MAX = 800
 
 
-def _highest_modes(track, system, car, x_wheels, load_factor, track_mode, n_modes, dense_max=0):
+def _highest_modes(track, system, car, x_wheels, load_factor, track_mode, n_modes, dense_max=0, inv_mass=None):
     """The ``n_modes`` highest modes of the linearised coupled system (the part :func:`stable_time_step` and
     :func:`verified_time_step` share): their ω² [rad²/s²], the damping projected on them, the highest ω
     [rad/s], its damping ratio and the subsystem it lives in.  Systems of at most ``dense_max`` DOFs are
-    solved densely (the matrix formed, its ``n_modes`` highest modes by LAPACK)."""
+    solved densely (the matrix formed, its ``n_modes`` highest modes by LAPACK).  With ``inv_mass`` the track's
+    modal masses are 1 / ``inv_mass`` (the wheels' are the car's)."""
     k, c, nr = system.k, system.c, system.n_rail
     dofs = {TRACK_FULL: np.arange(system.n_dof), TRACK_RIGID_SUBSTRUCTURE: np.arange(nr),
             TRACK_RIGID_RAIL: np.arange(0)}[track_mode]
     k = k[np.ix_(dofs, dofs)]
     c = c[np.ix_(dofs, dofs)]
     nt = dofs.size
+    d = None if inv_mass is None else np.sqrt(np.asarray(inv_mass, dtype=float)[dofs])
+    if d is not None:  # a scaled modal mass m: the coordinates m^(1/2) q, whose stiffness is m^-1/2 K m^-1/2
+        k = d[:, None] * k * d[None, :]
+        c = d[:, None] * c * d[None, :]
     labels = (["rail"] * nr + ["slab"] * system.n_slab_dof + ["base"] * system.n_base_dof)[:nt]
     n_w = 0 if car is None else N_WHEELS
     if car is not None:
         kh = hertz_stiffness(load_factor * car.static_wheel_load, car.veh[VEH_G_HERTZ])
         phi = track.rail_shape(x_wheels)[:, :nr] if track_mode != TRACK_RIGID_RAIL else np.zeros((N_WHEELS, 0))
+        if d is not None:
+            phi = phi * d[None, :phi.shape[1]]
         s_w = 1.0 / np.sqrt(car.veh[VEH_MW])        # wheels: mass-normalised coordinates
         labels += ["wheel"] * N_WHEELS
     n_r = min(nr, nt)

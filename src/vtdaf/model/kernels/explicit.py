@@ -167,6 +167,13 @@ def _accelerations(t, st, run, trk, w):
         for j in range(n_w):
             q_w += p_out[j] * phi_w[j, k]
         ar[k] = -rail_w2[k] * qr[k] + q_w - 0.5 * scale * gen[k]
+    # selective mass scaling (vtdaf.model.mass_scaling): a heavier mode, the same forces; a branch apart, so
+    # that the unscaled model runs exactly the arithmetic it ran before
+    inv_r = run.inv_mass_rail
+    scaled = inv_r.shape[0] > 0
+    if scaled:
+        for k in range(n_rm):
+            ar[k] *= inv_r[k]
 
     if track_mode != TRACK_FULL:
         return
@@ -220,6 +227,14 @@ def _accelerations(t, st, run, trk, w):
                     acc += c_mat[p, m, q] * ub[b, q]
             if slab_on:
                 as_[j, m] += acc
+    if scaled:
+        inv_s, inv_b = run.inv_mass_slab, run.inv_mass_base
+        for j in range(s_lo, s_hi):
+            for m in range(n_sm):
+                as_[j, m] *= inv_s[j, m]
+        for b in range(b_lo, b_hi):
+            for m in range(n_bm):
+                ab[b, m] *= inv_b[b, m]
 
 
 @cached_njit(fastmath=FASTMATH)

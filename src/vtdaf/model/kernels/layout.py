@@ -98,6 +98,10 @@ class Run(NamedTuple):
     blowup_m: float           # a wheel or rail displacement beyond this ends the run [m]
     monitored: np.ndarray     # (n_mon,) int64 fasteners whose histories are recorded
     hist_stride: int          # a history row every hist_stride steps
+    inv_mass_rail: np.ndarray  # (n_f,) 1 / the modal mass of each rail mode under selective mass scaling
+                               # (1 where unscaled); (0,) for none, the unscaled model
+    inv_mass_slab: np.ndarray  # (n_s, n_sm) the same for the slab modes; (0, 0) for none
+    inv_mass_base: np.ndarray  # (n_b, n_bm) the same for the base modes; (0, 0) for none
 
 
 class Track(NamedTuple):
