@@ -109,7 +109,7 @@ solver:
   low_speed_method: explicit   # Method of the runs at or below solver.low_speed_max_kmh: the explicit coupled kernel, or the car on a quasi-static track (vtdaf.model.low_speed; exact on a smooth rail, not on an irregular one at 5 km/h) (one of: explicit, quasi_static_track)
   low_speed_max_kmh: 5.0   # Runs at or below this speed use solver.low_speed_method and solver.low_speed_explicit_dt_s (the paper's 5 km/h runs)
   low_speed_dt_s: 0.001   # Time step of the car on the quasi-static track (solver.low_speed_method = quasi_static_track), chosen for accuracy
-  low_speed_explicit_dt_s: 2.3e-4   # Time step of the explicit runs at or below solver.low_speed_max_kmh; 0: solver.dt_s (the reference, 1e-4 s) [not in the paper: with solver.low_speed_mass_scaling_Hz = 600, 2.3e-4 s moves the 5 km/h DAF by <= 7.6e-6 on the paper grid, docs/benchmarks.md]
+  low_speed_explicit_dt_s: 2.3e-4   # Time step of the explicit runs at or below solver.low_speed_max_kmh; 0: solver.dt_s (the reference, 1e-4 s) [not in the paper: with solver.low_speed_mass_scaling_Hz = 600, 2.3e-4 s moves the 5 km/h DAF by <= 8.0e-6 on the paper grid, docs/benchmarks.md]
   low_speed_mass_scaling_Hz: 600.0   # Track modes above this own frequency are made heavier to vibrate at it in the explicit runs at or below solver.low_speed_max_kmh (selective mass scaling, vtdaf.model.mass_scaling); 0: none (the reference) [not in the paper]
 
 daf:

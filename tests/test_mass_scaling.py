@@ -119,8 +119,8 @@ def test_every_inverse_mass_one_runs_the_unscaled_arithmetic_bit_for_bit(scaled)
     ones = tuple(np.ones_like(a) for a in prep.low_speed_inv_mass)
     lim = scaled.stability()
     n = prep_mod.n_steps_of(scaled.cfg, 300.0, scaled.cfg.solver.dt_s)
-    state = sim.initial_state(scaled, 0.0, 0.025, eta, 300.0 * prep_mod.KMH, scaled.cfg.solver.ramp_length_m, TRACK_FULL,
-                              LOAD_VEHICLE, np.zeros(4))
+    state = sim.initial_state(scaled, 0.0, 0.025, eta, 300.0 * prep_mod.KMH, scaled.cfg.solver.ramp_length_m,
+                              TRACK_FULL, LOAD_VEHICLE, np.zeros(4))
     same = prep_mod.integrate(prep, 300.0, scaled.cfg.solver.dt_s, n, state, eta, 0.025, profile_x0=0.0,
                               ramp_m=scaled.cfg.solver.ramp_length_m, track_mode=TRACK_FULL, load_mode=LOAD_VEHICLE,
                               p_const=np.zeros(4), monitored=None, lim=lim, label="ones", inv_mass=ones)

@@ -1,4 +1,4 @@
-"""Selective mass scaling of the track's modes for the explicit runs at low speed (``solver.low_speed_mass_scaling_Hz``).
+"""Selective mass scaling of the track's modes in the explicit low-speed runs (``solver.low_speed_mass_scaling_Hz``).
 
 Why.  Zhai's explicit method is stable up to a step set by the model's highest natural frequency (1.38 kHz on
 the paper's track: the rail's short modes and the wheel on its Hertz spring against the rail's local mass),
@@ -18,8 +18,10 @@ the unscaled one's (:func:`vtdaf.model.system.stable_time_step` with ``inv_mass`
 scaled: their mass is the car's.
 
 What it costs in accuracy is measured against the unscaled explicit run at ``solver.dt_s`` (the reference)
-over the paper's 12 λ (docs/benchmarks.md, "The 5 km/h runs"): with f_c = 800 Hz and a step of 2.3e-4 s the
-DAF moves by at most 7.4e-6 at any fastener, μ - 1 and β by 0.11 % and 0.09 %.
+over the paper's 12 λ (docs/benchmarks.md, "The explicit run on a mass-scaled track"): with the defaults,
+f_c = 600 Hz and a step of 2.3e-4 s (the stable step rises from 1.80e-4 s to 2.62e-4 s), the DAF moves by at
+most 8.0e-6 at any fastener, μ - 1 and β by 0.1 %; the base's peak acceleration at 5 km/h, which the slowed
+modes carry, by up to 3 %.
 """
 
 from __future__ import annotations

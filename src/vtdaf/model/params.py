@@ -256,7 +256,7 @@ SPEC: dict[str, dict[str, Param]] = {
         # grid (docs/benchmarks.md) and saves 40 % of the grid's time steps; not in the paper, which gives no step.
         # With the track's modes above 600 Hz made heavier (the next key) the stable step is 2.62e-4 s on the
         # paper's track (2.44e-4 s with the worn Hertz constant, the lowest of the sensitivity readings and
-        # vehicles), and 2.3e-4 s moves the 5 km/h DAF by <= 7.6e-6 against the reference (1e-4 s, no
+        # vehicles), and 2.3e-4 s moves the 5 km/h DAF by <= 8.0e-6 against the reference (1e-4 s, no
         # scaling) over the paper's 12 lambda (docs/benchmarks.md).  Without the scaling the stable step is
         # 1.80e-4 s, and 1.7e-4 s was the default (<= 4.0e-6).
         "low_speed_explicit_dt_s": _nonneg(2.3e-4, "s", "Time step of the explicit runs at or below "

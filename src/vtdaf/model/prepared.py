@@ -500,7 +500,9 @@ def load(path, cfg: ModelConfig | None = None) -> Prepared:
                       static_wheel_load=float(meta["static_wheel_load"]))
         st = meta["stability"]
         low = meta["low_speed_stability"]
-        inv = None if "low_speed_inv_mass_rail" not in z else tuple(arr(f"low_speed_inv_mass_{p}") for p in INV_MASS_PARTS)
+        inv = None
+        if "low_speed_inv_mass_rail" in z:
+            inv = tuple(arr(f"low_speed_inv_mass_{p}") for p in INV_MASS_PARTS)
         cfg = cfg if cfg is not None else from_dict(meta["config"])
         return Prepared(cfg=cfg, car=car, train=train_of(cfg, car),
                         track_args=Track(**fields), sizes=Sizes(*meta["sizes"]), fastener_x=arr("fastener_x"),

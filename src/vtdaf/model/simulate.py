@@ -77,33 +77,23 @@ class Model:
         return mass_scaling.inverse_modal_masses(self.system, self.cfg.solver.low_speed_mass_scaling_Hz)
 
     def verify_time_steps(self) -> StabilityLimit:
-        """Check the config's explicit time steps (``solver.dt_s`` and, where it applies,
+        """Check the config's explicit time steps (``solver.dt_s`` and, where it applies on the track as it is,
         ``solver.low_speed_explicit_dt_s``) against the stability criterion of :meth:`stability` with one
         spectral radius instead of its bisection (:func:`vtdaf.model.system.verified_time_step`), and keep the
         larger step as this model's limit of the whole track with the car (a lower bound of the limit
         :meth:`stability` would find).  SimulationError naming the key when it is unstable.  A calibration
         calls this on each of its many models, where the bisection would cost more than the runs."""
         s = self.cfg.solver
-        low = s.low_speed_method == "explicit" and s.low_speed_explicit_dt_s > 0
-        scaled_low = low and prep_mod.mass_scaled(self.cfg, s.low_speed_max_kmh)
         steps = [("solver.dt_s", s.dt_s)]
-        if low and not scaled_low:
+        # a low-speed step on the mass-scaled track is checked on that track when a low-speed run asks for its
+        # stable step (:meth:`stability` with ``scaled``): a calibration that runs none pays no second solve
+        if (s.low_speed_method == "explicit" and s.low_speed_explicit_dt_s > 0
+                and not prep_mod.mass_scaled(self.cfg, s.low_speed_max_kmh)):
             steps.append(("solver.low_speed_explicit_dt_s", s.low_speed_explicit_dt_s))
         key, dt = max(steps, key=lambda kv: kv[1])
-        x_w = self.x_centre0() + self.car.wheel_offsets
-        if scaled_low:  # the low-speed step, checked on the mass-scaled track it runs on
-            key_low = (TRACK_FULL, True, s.low_speed_mass_scaling_Hz)
-            if key_low not in self._stability:
-                lim = verified_time_step(self.track, self.system, self.car, x_w, s.low_speed_explicit_dt_s,
-                                         track_mode=TRACK_FULL, inv_mass=self.low_speed_inv_mass())
-                if lim is None:
-                    raise SimulationError(f"solver.low_speed_explicit_dt_s = {s.low_speed_explicit_dt_s:g} s is "
-                                          f"unstable for this model with solver.low_speed_mass_scaling_Hz = "
-                                          f"{s.low_speed_mass_scaling_Hz:g} (Zhai's method psi = phi = 0.5, the "
-                                          f"criterion of Model.stability)")
-                self._stability[key_low] = lim
         key_stab = (TRACK_FULL, True)
         if key_stab not in self._stability:
+            x_w = self.x_centre0() + self.car.wheel_offsets
             lim = verified_time_step(self.track, self.system, self.car, x_w, dt, track_mode=TRACK_FULL)
             if lim is None:
                 raise SimulationError(f"{key} = {dt:g} s is unstable for this model (Zhai's method psi = phi = "

@@ -207,14 +207,14 @@ def stable_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None
 
 def verified_time_step(track: TrackModel, system: TrackSystem, car: HalfCar | None, x_wheels: np.ndarray | None,
                        dt_s: float, load_factor: float = 2.0, track_mode: int = TRACK_FULL, n_modes: int = 24,
-                       safety: float = 0.95, inv_mass: np.ndarray | None = None) -> StabilityLimit | None:
+                       safety: float = 0.95) -> StabilityLimit | None:
     """``dt_s`` [s] checked against the same criterion as :func:`stable_time_step` with one spectral radius
     instead of its bisection: the limit ``StabilityLimit(dt_s, ...)`` when the one-step map at
     ``dt_s / safety`` has spectral radius <= 1 (then ``dt_s`` is at most the step :func:`stable_time_step`
     finds, to the bisection's resolution), None when it has not.  For the many short evaluations of a
     calibration, where the bisection would cost more than the runs."""
     w2, cp, w_max, xi, where = _highest_modes(track, system, car, x_wheels, load_factor, track_mode, n_modes,
-                                              dense_max=DENSE_MODES_MAX, inv_mass=inv_mass)
+                                              dense_max=DENSE_MODES_MAX)
     if _zhai_radius_projected(w2, cp, dt_s / safety) <= 1.0 + 1e-10:
         return StabilityLimit(float(dt_s), w_max, xi, where)
     return None
