@@ -5,7 +5,8 @@ For every lambda of the grid (seed 0) the 5 km/h scenario is run as the workflow
 
 * ``--method quasi_static_track``: the car on a quasi-static track (``solver.low_speed_method``,
   :mod:`vtdaf.model.low_speed`), time step ``solver.low_speed_dt_s`` (or ``--dt``);
-* ``--method explicit --dt 1.7e-4``: the explicit kernel at a longer step (``solver.low_speed_explicit_dt_s``);
+* ``--method explicit --dt 1.7e-4 --mass-scaling 0``: the explicit kernel at a longer step
+  (``solver.low_speed_explicit_dt_s``);
 * ``--method explicit --dt 2.3e-4 --mass-scaling 600``: the same on the mass-scaled track
   (``solver.low_speed_mass_scaling_Hz``, :mod:`vtdaf.model.mass_scaling`).
 
@@ -22,7 +23,8 @@ the stage ran two jobs on two cores); ``--rerun-explicit LAM`` reruns one of the
 Run (a finished workflow's results, e.g. a copy of the paper grid):
 
     python benchmarks/bench_low_speed.py --results results [--method quasi_static_track] [--order 2]
-    python benchmarks/bench_low_speed.py --results results --method explicit --dt 1.7e-4 [--rerun-explicit 0.99]
+    python benchmarks/bench_low_speed.py --results results --method explicit --dt 1.7e-4 --mass-scaling 0 \
+        [--rerun-explicit 0.99]
     python benchmarks/bench_low_speed.py --results results --method explicit --dt 2.3e-4 --mass-scaling 600 \
         --against-reference
     python benchmarks/bench_low_speed.py --dt-study      # the quasi-static track's time step, on a short track
@@ -64,7 +66,7 @@ def compare(results: Path, method: str, order: int, dt_s: float | None, mass_sca
     if method == "quasi_static_track":
         solver = {"low_speed_method": method, **({"low_speed_dt_s": dt_s} if dt_s else {})}
     else:
-        solver = {"low_speed_method": method, "low_speed_explicit_dt_s": dt_s or 1.7e-4}
+        solver = {"low_speed_method": method, **({"low_speed_explicit_dt_s": dt_s} if dt_s else {})}
     if mass_scaling_hz is not None:
         solver["low_speed_mass_scaling_Hz"] = mass_scaling_hz
     cfg = load_config(overrides={"solver": solver})
@@ -158,7 +160,8 @@ def dt_study() -> None:
     from vtdaf.model.scenario import irregularity
     from vtdaf.model.simulate import quasi_static_reference
 
-    cfg = load_config(overrides={"track": {"n_slabs": 9}, "solver": {"start_offset_m": 20.5, "run_length_m": 30.0}})
+    cfg = load_config(overrides={"track": {"n_slabs": 9}, "solver": {
+        "start_offset_m": 20.5, "run_length_m": 30.0, "low_speed_explicit_dt_s": 0.0, "low_speed_mass_scaling_Hz": 0.0}})
     model = build_model(cfg)
     qs = quasi_static_reference(model)
     idx = model.daf_fasteners()
@@ -185,7 +188,8 @@ def main():
     ap.add_argument("--order", type=int, default=2, choices=(0, 1, 2),
                     help="order of the quasi-static track's expansion (LS1)")
     ap.add_argument("--dt", type=float, default=None,
-                    help="time step [s] (default solver.low_speed_dt_s; 1.7e-4 for --method explicit)")
+                    help="time step [s] (default the config's solver.low_speed_dt_s, or solver.low_speed_explicit_dt_s "
+                         "for --method explicit)")
     ap.add_argument("--mass-scaling", type=float, default=None, metavar="HZ",
                     help="solver.low_speed_mass_scaling_Hz of the new runs (default: the config's)")
     ap.add_argument("--against-reference", action="store_true",

@@ -1,7 +1,7 @@
 """What three other methods for the 5 km/h runs could at best save, on the paper's track.
 
-The explicit kernel at ``solver.low_speed_explicit_dt_s`` (1.7e-4 s, below the stable 1.805e-4 s) is the
-method to beat.  Each candidate is bounded from below by work it cannot avoid, measured here on the paper's
+The explicit kernel at 1.7e-4 s on the track as it is (below its stable 1.805e-4 s; the default until the
+mass-scaled track of :mod:`vtdaf.model.mass_scaling` replaced it) is the method to beat.  Each candidate is bounded from below by work it cannot avoid, measured here on the paper's
 model (1350 track DOF in modal coordinates), with one BLAS thread as the workflow's jobs have:
 
 * **subcycling the rail alone**: the slabs and bases step at their own stable step, the rail and the wheels at
@@ -104,7 +104,7 @@ def main() -> None:
     ap.add_argument("--run-length", type=float, default=3.0, help="metres of the timed 5 km/h runs")
     a = ap.parse_args()
     print(machine_line())
-    cfg = load_config()
+    cfg = load_config(overrides={"solver": {"low_speed_explicit_dt_s": 1.7e-4, "low_speed_mass_scaling_Hz": 0.0}})
     model = build_model(cfg)
     system = model.system
     k, c, nr = system.k, system.c, system.n_rail
