@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vtdaf.model.prepared import Sizes, split_dofs
 from vtdaf.model.system import TrackSystem
 
 
@@ -40,13 +41,10 @@ def inverse_modal_masses(system: TrackSystem, cutoff_hz: float) -> np.ndarray:
     return 1.0 / np.maximum(1.0, k_ii / (2.0 * np.pi * cutoff_hz) ** 2)
 
 
-def kernel_arrays(inv_mass: np.ndarray, system: TrackSystem, n_dst: int, n_slabs: int,
-                  n_bases: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``inv_mass`` (one value per DOF of ``system``) as the kernel's arrays: rail (``n_dst``,) (1 past the
-    active rail modes), slabs (``n_slabs``, n_sm), bases (``n_bases``, n_bm)."""
-    nr, ns = system.n_rail, system.n_slab_dof
-    rail = np.ones(n_dst)
-    rail[:nr] = inv_mass[:nr]
-    slab = np.ascontiguousarray(inv_mass[nr:nr + ns].reshape(n_slabs, -1))
-    base = np.ascontiguousarray(inv_mass[nr + ns:].reshape(n_bases, -1))
+def kernel_arrays(inv_mass: np.ndarray, sizes: Sizes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``inv_mass`` (one value per track DOF) as the kernel's arrays, split as a state is
+    (:func:`vtdaf.model.prepared.split_dofs`): rail (n_dst,), slabs (n_s, n_sm), bases (n_b, n_bm); 1 for the
+    rail modes past the active ones, which stay at rest."""
+    rail, slab, base = split_dofs(inv_mass, sizes)
+    rail[sizes.n_rail:] = 1.0
     return rail, slab, base

@@ -202,9 +202,10 @@ def check_time_steps(cfg: ModelConfig, lim: StabilityLimit, low_lim: StabilityLi
     time_step(cfg, math.inf, None, lim, "config")
     if cfg.solver.low_speed_method == "explicit":
         v = cfg.solver.low_speed_max_kmh
-        if mass_scaled(cfg, v) and low_lim is None:
+        scaled = mass_scaled(cfg, v)
+        if scaled and low_lim is None:
             raise ValueError("check_time_steps: the low-speed runs are mass-scaled; give their stable step")
-        time_step(cfg, v, None, low_lim if mass_scaled(cfg, v) else lim, "config")
+        time_step(cfg, v, None, low_lim if scaled else lim, "config")
 
 
 def check_inputs(v_kmh: float, profile: np.ndarray, profile_x0: float, profile_dx: float, label: str) -> None:

@@ -62,8 +62,7 @@ class Model:
 
         With the lead car alone for a train: the cars are not coupled, and the highest modes (a wheelset on
         its contact spring over the rail) are local to each wheel, so that the other cars do not move them."""
-        cutoff = self.cfg.solver.low_speed_mass_scaling_Hz if scaled else 0.0
-        key = (track_mode, with_car) if not scaled else (track_mode, with_car, cutoff)
+        key = (track_mode, with_car, self.cfg.solver.low_speed_mass_scaling_Hz) if scaled else (track_mode, with_car)
         if key not in self._stability:
             x_w = self.x_centre0() + self.car.wheel_offsets
             self._stability[key] = stable_time_step(self.track, self.system, self.car if with_car else None,
@@ -160,7 +159,7 @@ class Model:
                 sizes = Sizes(system.n_rail, system.n_slab_dof, t.n_slabs, t.n_bases, t.n_dst)
                 inv = None
                 if self.cfg.solver.low_speed_mass_scaling_Hz > 0:
-                    inv = mass_scaling.kernel_arrays(self.low_speed_inv_mass(), system, t.n_dst, t.n_slabs, t.n_bases)
+                    inv = mass_scaling.kernel_arrays(self.low_speed_inv_mass(), sizes)
                 self._prepared[key] = Prepared(
                     cfg=self.cfg, car=self.car, train=self.train, track_args=track, sizes=sizes, fastener_x=t.fastener_x,
                     daf_fasteners=self.daf_fasteners(), x_c0=self.x_centre0(), window_m=self.window_m,
