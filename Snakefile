@@ -6,7 +6,7 @@ from pathlib import Path
 
 from snakemake.utils import min_version
 
-from vtdaf import workflow_scheduler
+from vtdaf import job_server, workflow_scheduler
 
 min_version("9.0")
 
@@ -48,11 +48,19 @@ rule all:
 
 # Snakemake's default job rate limit re-runs the scheduler on timers that multiply with the jobs finished
 # (vtdaf.workflow_scheduler.drop_default_rate_limiter); a local run does without it.
+# A local run's jobs start in forks of one warm interpreter (vtdaf.job_server; VTDAF_JOB_SERVER=off: each in
+# a fresh one).
 onstart:
     workflow_scheduler.drop_default_rate_limiter(workflow)
+    job_server.start(workflow)
 
 
 # The git revision, the date and the versions of a successful run go into one manifest, not into the
 # tables, so that the same config and seed give the same table bytes whichever commit or day made them.
 onsuccess:
+    job_server.stop()
     ws.write_run_manifest(config, "results/run_manifest.json", workflow.basedir)
+
+
+onerror:
+    job_server.stop()

@@ -6,7 +6,11 @@ an empty numba cache (``NUMBA_CACHE_DIR``), then ``snakemake --report``, and pri
 * the wall time of the grid and of the report;
 * per rule: jobs, summed job wall time, median job wall time, and the CPU time and peak RSS where the rule
   keeps a Snakemake benchmark file;
-* the start-up of a job: a fresh interpreter that makes a dynamics script's imports and ends;
+* the start-up of a job: a fresh interpreter that makes a dynamics script's imports and ends, and, with the
+  warm job server (``vtdaf.job_server``, on unless ``VTDAF_JOB_SERVER=off``), the interpreter that
+  forwards a job to it;
+* with the job server: how many jobs ran in its forks, and their own CPU time per script from its log
+  (Snakemake's benchmark files then hold the CPU time and RSS of the waiting process, not of the job);
 * the CPU of Snakemake's main process itself (its scheduler, not the jobs);
 * idle: core-seconds the two cores spent waiting (2 × grid wall − summed job wall).
 
@@ -70,17 +74,38 @@ def _benchmark_files(workdir: Path) -> dict[str, list[dict]]:
     return out
 
 
-def _import_seconds(env: dict, repeat: int = 3) -> float:
-    """Median wall time of a fresh interpreter that makes a dynamics script's imports (workflow/scripts/dynamics.py:
-    the prepared model's run, no model build) and ends, its objects frozen as the script's are [s]."""
-    code = ("from vtdaf import workflow_support, io, tables; from vtdaf.model import prepared, naming; "
-            "from vtdaf.process_exit import freeze_objects_at_exit; freeze_objects_at_exit()")
+#: What a dynamics job's own interpreter imports (workflow/scripts/dynamics.py: the prepared model's run, no
+#: model build), its objects frozen at the end as the script's are.
+DYNAMICS_IMPORTS = ("from vtdaf import workflow_support, io, tables; from vtdaf.model import prepared, naming; "
+                    "from vtdaf.process_exit import freeze_objects_at_exit; freeze_objects_at_exit()")
+#: What the interpreter of a job forwarded to the job server imports itself: Snakemake's script preamble and
+#: the script's first line.
+FORWARDING_IMPORTS = ("import pickle; from snakemake.logging import logger; "
+                      "from snakemake.iocontainers import Snakemake; import snakemake.script; "
+                      "from vtdaf import workflow_support")
+
+
+def _interpreter_seconds(code: str, env: dict, repeat: int = 3) -> float:
+    """Median wall time of a fresh interpreter that runs ``code`` and ends [s]."""
     runs = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True)
         runs.append(time.perf_counter() - t0)
     return statistics.median(runs)
+
+
+SERVED = re.compile(r"tmp\w+\.(?P<script>\w+)\.py: pid \d+, status (?P<status>\d+), (?P<wall>[\d.]+) s wall, "
+                    r"(?P<cpu>[\d.]+) s CPU, max RSS (?P<rss>\d+) MB")
+
+
+def _served_jobs(workdir: Path) -> dict[str, list[float]]:
+    """CPU time [s] of every job the job server ran, per script, from ``logs/job_server.log``."""
+    out = defaultdict(list)
+    log = workdir / "logs" / "job_server.log"
+    for m in SERVED.finditer(log.read_text() if log.exists() else ""):
+        out[m["script"]].append(float(m["cpu"]))
+    return out
 
 
 def _run_watching_cpu(cmd, **kwargs):
@@ -133,7 +158,7 @@ def main() -> int:
     for j in jobs.values():
         by_rule[j["rule"]].append((j["end"] - j["start"]).total_seconds())
     bench = _benchmark_files(work)
-    imports = _import_seconds(env)
+    imports = _interpreter_seconds(DYNAMICS_IMPORTS, env)
 
     print(f"{machine_line()}; tree {work}")
     print(f"grid: snakemake -j{args.cores} {' '.join(args.config_override)} from an empty results/ and numba "
@@ -152,6 +177,15 @@ def main() -> int:
     print(f"start-up: a fresh interpreter with a dynamics job's imports takes {imports:.2f} s to start and end; "
           f"x {n_jobs} jobs = {imports * n_jobs:.0f} job-seconds "
           f"({100 * imports * n_jobs / max(total, 1e-9):.0f} % of the job time)")
+    served = _served_jobs(work)
+    if served:
+        n_served = sum(len(v) for v in served.values())
+        top = sorted(served.items(), key=lambda kv: -sum(kv[1]))[:4]
+        print(f"job server: {n_served} of {n_jobs} jobs ran in its forks; a forwarding interpreter takes "
+              f"{_interpreter_seconds(FORWARDING_IMPORTS, env):.2f} s to start and end; the jobs' own CPU: "
+              + ", ".join(f"{k}.py {sum(v):.0f} s" for k, v in top)
+              + f", all {sum(sum(v) for v in served.values()):.0f} s (the CPU and RSS columns above are then "
+              "the waiting processes')")
     print(f"snakemake itself (its main process, not the jobs): {main_cpu[0]:.0f} s user + {main_cpu[1]:.0f} s "
           f"system CPU")
     idle = args.cores * grid_s - total

@@ -143,6 +143,49 @@ def test_a_kernel_from_the_cache_loads_without_numbas_registries_and_runs_bit_fo
     assert compiled[0] == light[0] == own[0]
 
 
+# The same scenario after vtdaf.model.kernels.preload has loaded every cached kernel (as the warm job server
+# does before it forks a job): how many it loaded, and the kernel's overloads, hits and misses before and
+# after the scenario.
+PRELOADED = """
+import hashlib
+from vtdaf.model.kernels import explicit, preload
+n = preload.load_all_cached()
+s = explicit.run_kernel.stats
+before = (len(explicit.run_kernel.overloads), sum(s.cache_hits.values()), sum(s.cache_misses.values()))
+from vtdaf.model.params import from_dict
+from vtdaf.model.simulate import build_model
+from vtdaf.stats.scenario_fit import run_scenario
+short = {"track": {"n_slabs": 9}, "solver": {"start_offset_m": 22.0, "run_length_m": 24.0}}
+res = run_scenario(build_model(from_dict(short)), 300, 0.632, 0)
+s = explicit.run_kernel.stats
+print(hashlib.sha256(res.daf["daf"].to_numpy().tobytes()).hexdigest(), n, *before, sum(s.cache_hits.values()),
+      sum(s.cache_misses.values()))
+"""
+
+
+@pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="numba's JIT is off")
+def test_preloading_the_cache_loads_what_a_first_call_would_and_compiles_nothing(tmp_path):
+    """On an empty cache preload loads nothing and compiles nothing; once a process has compiled the kernel,
+    preload loads it (one cache hit, before any call), the scenario then finds it loaded (no second hit, no
+    miss), and its DAF sample has the bytes of the process that compiled it."""
+    base = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+
+    def run(code, *args):
+        r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=600,
+                           env={**base, "NUMBA_CACHE_DIR": str(tmp_path)})
+        assert r.returncode == 0, r.stderr[-3000:]
+        return r.stdout.split()
+
+    empty = run("from vtdaf.model.kernels import explicit, preload; "
+                "print(preload.load_all_cached(), len(explicit.run_kernel.overloads))")
+    assert empty == ["0", "0"]
+    compiled = _scenario(tmp_path, "vtdaf")
+    digest, n, overloads, hits_before, misses_before, hits, misses = run(PRELOADED)
+    assert int(n) >= 1 and (int(overloads), int(hits_before), int(misses_before)) == (1, 1, 0)
+    assert (int(hits), int(misses)) == (1, 0)
+    assert digest == compiled[0]
+
+
 # Which file of rocket-fft's C library a process loads: rocket-fft's own choice (imported whole) and
 # native_fft's (without importing it), under a setting of ROCKET_FFT_SIMD.
 LIBRARY = """

@@ -24,8 +24,9 @@ ALLOWED = {
     "__main__": {"cli"},
     "config": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration"},
     "workflow_support": {"paper", "io", "top", "tables", "model", "stats", "inspection", "calibration", "figures",
-                         "config", "process_exit"},
+                         "config", "process_exit", "job_server"},
     "workflow_imports": set(),
+    "job_server": {"top", "model"},
     "workflow_scheduler": set(),
     "process_exit": set(),
 }

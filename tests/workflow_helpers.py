@@ -4,6 +4,7 @@ merge of a config overlay as ``snakemake --configfile`` does it."""
 from __future__ import annotations
 
 import copy
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -17,10 +18,11 @@ SCHEMA = ROOT / "workflow/schemas/config.schema.yaml"
 needs_snakemake = pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snakemake is not installed beside python")
 
 
-def snakemake(*args, cwd=ROOT, timeout=900):
-    """``snakemake -s Snakefile ARGS`` from ``cwd``, output captured."""
+def snakemake(*args, cwd=ROOT, timeout=900, env=None):
+    """``snakemake -s Snakefile ARGS`` from ``cwd``, output captured; ``env``: variables added to this
+    process's environment."""
     return subprocess.run([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=timeout)
+                          cwd=cwd, timeout=timeout, env={**os.environ, **env} if env else None)
 
 
 def merge_config(base: dict, over: dict) -> dict:

@@ -3,7 +3,9 @@ every script, small adapters between the per-stage Parquet tables and the librar
 The workflow's config (its schema and the checks of its sections) is :mod:`vtdaf.config`.
 
 This module imports neither numba nor matplotlib at import time: a script sets ``NUMBA_NUM_THREADS``
-(:func:`start_script`) before anything compiled is loaded.
+(:func:`start_script`) before anything compiled is loaded.  Nor does it import the config's schema
+(:mod:`vtdaf.config`, :mod:`vtdaf.model.params`): a script's process that hands its job to the warm job
+server (:mod:`vtdaf.job_server`) has imported little more than Snakemake's preamble.
 """
 
 from __future__ import annotations
@@ -13,12 +15,14 @@ import os
 import re
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from vtdaf import tables
+from vtdaf import job_server, tables
 from vtdaf.process_exit import freeze_objects_at_exit
 from vtdaf.model.naming import check_scenario, number_name, scenario_id
-from vtdaf.model.params import ModelConfig
-from vtdaf.config import model_config
+
+if TYPE_CHECKING:
+    from vtdaf.model.params import ModelConfig
 
 # --- the scenario grid: its file names are vtdaf.model.naming's (light, no numba) ----------------------
 
@@ -120,18 +124,28 @@ def scenarios(config: dict) -> list[dict]:
 # --- script set-up -------------------------------------------------------------------------------------
 
 def start_script(smk) -> ModelConfig:
-    """First call of every workflow script: stderr (and warnings) to the rule's log, numba's threads from
-    the rule's ``threads``, pyarrow's buffers from the system allocator, the interpreter's teardown without
-    its garbage collection (:mod:`vtdaf.process_exit`: 0.2-0.5 s of every job), and the validated model
-    config."""
+    """First call of every workflow script: numba's threads from the rule's ``threads``, pyarrow's buffers
+    from the system allocator, the job handed to the warm job server where one listens
+    (:mod:`vtdaf.job_server`: this process then exits with the job's status), stderr (and warnings) to the
+    rule's log, the interpreter's teardown without its garbage collection (:mod:`vtdaf.process_exit`:
+    0.2-0.5 s of every job), and the validated model config."""
     freeze_objects_at_exit()
     os.environ["NUMBA_NUM_THREADS"] = str(max(1, int(smk.threads)))
     # pyarrow's default pool (mimalloc) keeps what its reads freed: 20 MB of a job's RSS after one history
     # table, 48 MB after ten (8 and 15 MB with malloc's).  pyarrow reads this when first imported, after this
     # call in every script; a pool named in the environment wins.
     os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
+    # on a local run the job runs in a fork of the warm job server, if one is listening, and this process
+    # waits for it (vtdaf.job_server); the fork runs this script again from its first line
+    status = job_server.forward(smk.threads)
+    if status is not None:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
     if smk.log:
         sys.stderr = open(smk.log[0], "w", buffering=1)
+    from vtdaf.config import model_config  # here, after the hand-over: the config's schema takes 0.05-0.1 s
+
     return model_config(smk.config)
 
 
@@ -266,6 +280,8 @@ def write_run_manifest(config: dict, path, repo_dir) -> Path:
 
     revision = git("rev-parse", "HEAD")
     status = git("status", "--porcelain", "--untracked-files=no")
+    from vtdaf.config import model_config
+
     cfg = model_config(config)
     manifest = {"vtdaf_version": __version__, "snakemake_version": snakemake.__version__,
                 "git_revision": revision or "unknown",

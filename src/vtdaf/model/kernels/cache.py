@@ -126,6 +126,10 @@ def _no_entry_points_yet():
     :class:`KernelCache` runs them on a miss, where a compilation needs them."""
 
 
+#: Every dispatcher :func:`cached_njit` made, in the order their modules were imported.
+DISPATCHERS: list[Dispatcher] = []
+
+
 def cached_njit(**options):
     """``numba.njit(cache=True, **options)``, cached under the package's key (:func:`package_stamp`) and read
     through :class:`KernelCache`."""
@@ -136,6 +140,7 @@ def cached_njit(**options):
         if isinstance(disp, Dispatcher):  # not with NUMBA_DISABLE_JIT, which returns py_func itself
             disp._cache = KernelCache(disp.py_func)
             disp._compilation_chain_init_hook = _no_entry_points_yet
+            DISPATCHERS.append(disp)
         return disp
 
     return decorate

@@ -1,0 +1,456 @@
+"""A warm interpreter for a local run's jobs: each script starts in a fork of a process that has already
+imported numpy, numba, pyarrow, pandas, scipy, matplotlib and vtdaf, instead of importing them anew.
+
+Why.  A workflow job is a fresh ``python`` process.  Before a dynamics job reaches its first step it has
+spent 0.5-0.8 s importing and 0.1 s loading its kernel, on the project's AMD EPYC machine; ``realisations:
+10`` over the paper's grid runs 1,711 jobs, and their imports were a quarter of its job time
+(``docs/benchmarks.md``, "A warm interpreter for the jobs").
+
+How.
+
+1. The Snakefile's ``onstart`` calls :func:`start`. It starts the server (:data:`SERVER_COMMAND`) in a
+   session of its own, with the thread counts of a one-thread job. The server imports :data:`PRELOAD` and
+   listens on a Unix socket in a private directory. The socket's path goes into the environment that the
+   jobs inherit (:data:`ENV_SOCKET`).  Whenever numba's cache of the kernels has changed (the model stage
+   compiles them into it in a fresh clone), the server loads them from it before its next fork
+   (:mod:`vtdaf.model.kernels.preload`), so that a job finds them loaded.
+2. Snakemake still runs every job as before, ``python <script>`` with its preamble. The script's first
+   call, :func:`vtdaf.workflow_support.start_script`, calls :func:`forward`. It sends the server the
+   job's arguments, working directory, environment, umask and ``sys.path``, and its three standard
+   streams (the file descriptors themselves, over the socket).
+3. The server forks a supervisor; the supervisor forks the job. The job takes the streams, the directory,
+   the environment and the umask. It runs the same script file from its first line (:mod:`runpy`), as a
+   fresh interpreter would, and exits as one would.
+4. The script's own process waits and exits with the job's status. If that process ends first (Snakemake
+   cancelled the job), the supervisor kills the job.
+
+What stays a fresh interpreter's.  A job is forwarded only when a fresh interpreter would have imported the
+same things: the same Python, the same vtdaf, and the same values of every environment variable that the
+preloaded libraries or the interpreter read at start (:data:`IMPORT_ENV_PREFIXES`: thread counts, numba's,
+pyarrow's, matplotlib's, Python's, the locale).  A job with more than one thread is never forwarded.
+Otherwise, and whenever no server answers, the job runs in its own process, as it always did.  The tables
+come out as the same bytes either way: ``tests/test_workflow.py`` runs the small grid both ways, and
+``tests/test_job_server.py`` checks a forwarded job's streams, directory, environment, umask and exit
+status against a fresh interpreter's.
+
+What changes.  Snakemake's benchmark files measure the process that Snakemake started. For a forwarded
+job the wall time is right, but the CPU time and the RSS are those of the waiting process; the server's log
+gives each job's own CPU time.  The jobs run the vtdaf code the server imported when the run started: an
+edit to the package during a run reaches the next run, not the jobs still to come of this one.  Setting
+``VTDAF_JOB_SERVER=off`` runs every job in its own process, for instance to measure the jobs' resources.
+The server lives as long as the run: ``onsuccess`` and ``onerror`` stop it, and it ends by itself when
+Snakemake's process ends.  It is never started on a cluster (``--executor``), whose jobs run on other
+machines.  Its log is ``logs/job_server.log``.
+
+Standard library only at import: the Snakefile imports this module.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import struct
+import sys
+import time
+
+__all__ = ["start", "stop", "forward", "serve", "ENV_SOCKET", "ENV_SWITCH"]
+
+#: Where a job finds the server: the socket's path, set by :func:`start` in the environment jobs inherit.
+ENV_SOCKET = "VTDAF_JOB_SERVER_SOCKET"
+#: ``off`` (or ``0``, ``no``, ``false``) before ``snakemake``: no server, every job in its own process.
+ENV_SWITCH = "VTDAF_JOB_SERVER"
+#: Set in a forwarded job's environment, so that the job itself (and what it starts) runs where it is.
+ENV_IN_JOB = "VTDAF_JOB_SERVER_JOB"
+
+#: What the server imports before it listens: what the workflow's scripts import, the heavy part first.
+PRELOAD = (
+    "numpy", "numba", "pyarrow", "pyarrow.parquet", "pandas", "scipy.stats", "scipy.optimize",
+    "snakemake.script", "snakemake.logging", "snakemake.iocontainers",
+    "vtdaf.workflow_support", "vtdaf.io", "vtdaf.tables", "vtdaf.model.prepared", "vtdaf.model.kernels.explicit",
+    "vtdaf.stats.study", "vtdaf.figures",
+)
+
+#: Environment variables that the preloaded libraries read when imported (all variables that start with
+#: one of these).  A job whose values differ from the server's runs in its own process.
+IMPORT_ENV_PREFIXES = ("OMP_", "OPENBLAS_", "GOTO_", "MKL_", "VECLIB_", "NUMEXPR_", "NUMBA_", "ARROW_",
+                       "PYTHON", "MPL", "NPY_", "NUMPY_", "SCIPY_", "ROCKET_FFT", "LD_", "LC_", "LANG")
+
+#: The thread variables Snakemake sets for a job from its ``threads`` (here: one), and those that
+#: :func:`vtdaf.workflow_support.start_script` sets before anything is imported.
+ONE_THREAD_ENV = {name: "1" for name in ("OMP_NUM_THREADS", "GOTO_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                                         "MKL_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS",
+                                         "NUMBA_NUM_THREADS")}
+SCRIPT_ENV_DEFAULTS = {"ARROW_DEFAULT_MEMORY_POOL": "system"}
+
+#: Threads that the preloaded libraries start and that survive a fork by their own design: pyarrow's
+#: bundled jemalloc starts a purging thread when loaded, and re-creates it in a forked child on demand
+#: (jemalloc's fork handlers; the jobs allocate through the system allocator anyway, SCRIPT_ENV_DEFAULTS).
+FORK_SAFE_THREADS = frozenset({"jemalloc_bg_thd"})
+
+#: The vtdaf package this module belongs to (a job and the server must run the same one).
+_PACKAGE = os.path.dirname(os.path.abspath(__file__))
+
+#: The server's command line, its socket's path to follow.  Not ``python -m``: a ``__main__`` block calling
+#: :func:`serve` would make every script's rerun triggers (:mod:`vtdaf.workflow_imports`) the whole package.
+SERVER_COMMAND = (sys.executable, "-c", "import sys; from vtdaf.job_server import serve; serve(sys.argv[1])")
+
+_OFF = ("off", "0", "no", "false")
+_HEADER = struct.Struct("!I")
+_server = None  # the running server (subprocess.Popen) and its directory, in the Snakemake process
+
+
+# --- in the Snakemake process: start and stop ---------------------------------------------------------
+
+
+def start(workflow=None, log_path: str = "logs/job_server.log") -> str | None:
+    """Start the server for a local run (the Snakefile's ``onstart``) and put its socket's path in the
+    environment the jobs inherit.  Returns the path, or None when there is no server: switched off
+    (:data:`ENV_SWITCH`), a cluster run, or already running.  Does not wait for it: the jobs that start
+    before the server listens run in their own processes."""
+    global _server
+    if os.environ.get(ENV_SWITCH, "").strip().lower() in _OFF or _server is not None:
+        return None
+    if workflow is not None and not getattr(workflow, "local_exec", False):
+        return None
+    import subprocess
+    import tempfile
+
+    env = {**os.environ, **ONE_THREAD_ENV}
+    for name, value in SCRIPT_ENV_DEFAULTS.items():
+        env.setdefault(name, value)
+    env.pop(ENV_SOCKET, None)
+    try:
+        directory = tempfile.mkdtemp(prefix="vtdaf-jobs-")  # mode 0700: only this user's jobs connect
+        path = os.path.join(directory, "socket")
+        os.makedirs(os.path.dirname(log_path) or ".", exist_ok=True)
+        with open(log_path, "a") as log:
+            # its stdin is a pipe from this process: when this process ends, however, the server sees the end
+            proc = subprocess.Popen([*SERVER_COMMAND, path], stdin=subprocess.PIPE, stdout=log, stderr=log,
+                                    env=env, start_new_session=True)
+    except OSError as exc:  # the run goes on, every job in its own process
+        print(f"vtdaf job server not started ({exc}); every job runs in its own process", file=sys.stderr)
+        return None
+    _server = (proc, directory)
+    os.environ[ENV_SOCKET] = path
+    return path
+
+
+def stop(timeout_s: float = 5.0) -> None:
+    """Stop the server :func:`start` started (the Snakefile's ``onsuccess`` and ``onerror``), and remove its
+    socket.  Jobs still running finish and report to their processes."""
+    global _server
+    os.environ.pop(ENV_SOCKET, None)
+    if _server is None:
+        return
+    import shutil
+    import subprocess
+
+    proc, directory = _server
+    _server = None
+    proc.stdin.close()  # the server's signal to stop listening
+    try:
+        proc.wait(timeout_s)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    shutil.rmtree(directory, ignore_errors=True)
+
+
+# --- in a job: hand it to the server ----------------------------------------------------------------
+
+
+def forward(threads: int) -> int | None:
+    """Hand this job (the running script) to the server; returns its exit status, or None when the job
+    is to run in this process: no server, a job with ``threads`` > 1, the job itself, a server that refuses
+    it (module docstring).  Call it before the script imports or writes anything."""
+    path = os.environ.get(ENV_SOCKET)
+    if not path or os.environ.get(ENV_IN_JOB) or int(threads) != 1:
+        return None
+    try:
+        conn = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        conn.connect(path)
+    except OSError:
+        return None
+    umask = os.umask(0o022)
+    os.umask(umask)
+    request = {"argv": sys.argv, "cwd": os.getcwd(), "env": dict(os.environ), "umask": umask,
+               "path": sys.path, "executable": sys.executable, "vtdaf": _PACKAGE}
+    with conn:
+        try:
+            _send(conn, request, fds=[0, 1, 2])
+            reply = _receive(conn)
+        except (OSError, ValueError):
+            return None
+        if "pid" not in reply:
+            return None  # refused: the server's log says why
+        pid = reply["pid"]
+        try:
+            reply = _receive(conn)
+        except (OSError, ValueError):
+            reply = {}
+    if "status" not in reply:
+        print(f"vtdaf job server: the server ended before the job (pid {pid}); see "
+              "logs/job_server.log", file=sys.stderr)
+        return 1
+    return int(reply["status"])
+
+
+# --- the server -------------------------------------------------------------------------------------
+
+
+def serve(path: str) -> None:
+    """The server's main loop (:data:`SERVER_COMMAND`): preload, listen on ``path``, fork a supervisor per
+    connection, until its stdin ends."""
+    import importlib
+    import select
+    import signal
+
+    t0 = time.perf_counter()
+    for name in PRELOAD:
+        importlib.import_module(name)
+    others = _other_threads()
+    if others is None or others - FORK_SAFE_THREADS:
+        # a fork keeps the calling thread only: a library's threads would be missing in every job
+        _log(f"not serving: threads {sorted(others or ['unknown'])} after the imports (a fork keeps one)")
+        return
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(path + ".new")
+    listener.listen(64)
+    os.rename(path + ".new", path)  # the jobs see the socket once it accepts
+    signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # the supervisors are reaped by the kernel
+    _log(f"serving on {path}, pid {os.getpid()}, {len(sys.modules)} modules imported in "
+         f"{time.perf_counter() - t0:.2f} s")
+    stdin = sys.stdin.fileno()
+    kernels = None  # the state of the kernels' cache when last loaded
+    while True:
+        ready, _, _ = select.select([listener, stdin], [], [])
+        if stdin in ready and not os.read(stdin, 4096):
+            break
+        if listener in ready:
+            conn, _ = listener.accept()
+            kernels = _load_kernels(kernels)
+            sys.stdout.flush()
+            sys.stderr.flush()
+            if os.fork() == 0:
+                listener.close()
+                code = 1
+                try:
+                    code = _supervise(conn)
+                except BaseException as exc:  # noqa: BLE001 - a supervisor never returns into the loop
+                    _log(f"supervisor: {type(exc).__name__}: {exc}")
+                finally:
+                    os._exit(code)
+            conn.close()
+    listener.close()
+    os.unlink(path)
+    try:
+        os.rmdir(os.path.dirname(path))  # start()'s directory, once empty
+    except OSError:
+        pass
+    _log("stopped")
+
+
+def _load_kernels(loaded):
+    """The compiled kernels in numba's cache loaded into the server, when the cache has changed since
+    ``loaded`` (the model stage compiles them into it in a fresh clone); returns the cache's state.  A failure
+    is logged and left to the jobs, which then load the kernels themselves."""
+    from vtdaf.model.kernels import preload
+
+    state = preload.cache_index_state()
+    if state == loaded:
+        return loaded
+    t0 = time.perf_counter()
+    try:
+        n = preload.load_all_cached()
+    except Exception as exc:  # noqa: BLE001 - the jobs load them as a fresh interpreter would
+        _log(f"kernels not loaded: {type(exc).__name__}: {exc}")
+        return state
+    if n:
+        _log(f"{n} compiled kernels loaded from numba's cache in {time.perf_counter() - t0:.2f} s")
+    return state
+
+
+def _supervise(conn) -> int:
+    """One connection: check the job's request, fork the job, wait for it, send its status."""
+    import signal
+
+    signal.signal(signal.SIGCHLD, signal.SIG_DFL)
+    request, fds = _receive(conn, with_fds=True)
+    reason = _refusal(request)
+    if reason:
+        for fd in fds:
+            os.close(fd)
+        _send(conn, {"refused": reason})
+        _log(f"refused {_script_name(request)}: {reason}")
+        return 0
+    t0 = time.perf_counter()
+    pid = os.fork()
+    if pid == 0:
+        conn.close()
+        _run_job(request, fds)  # does not return
+    for fd in fds:
+        os.close(fd)
+    _send(conn, {"pid": pid})
+    code, usage = _wait(pid, conn)
+    try:
+        _send(conn, {"status": code})
+    except OSError:
+        pass
+    # the job's own CPU time; its peak RSS counts the server's pages it shares as well
+    _log(f"{_script_name(request)}: pid {pid}, status {code}, {time.perf_counter() - t0:.2f} s wall, "
+         f"{usage.ru_utime + usage.ru_stime:.2f} s CPU, max RSS {usage.ru_maxrss / 1024:.0f} MB")
+    return 0
+
+
+def _other_threads() -> set[str] | None:
+    """The names of this process's threads other than the calling one (None where /proc does not say)."""
+    import threading
+
+    me, names = threading.get_native_id(), set()
+    try:
+        for tid in os.listdir("/proc/self/task"):
+            if int(tid) != me:
+                with open(f"/proc/self/task/{tid}/comm") as f:
+                    names.add(f.read().strip())
+    except OSError:
+        return None
+    return names
+
+
+def _refusal(request: dict) -> str:
+    """Why the job cannot run in a fork of this server ('' when it can)."""
+    if request.get("executable") != sys.executable:
+        return f"another interpreter ({request.get('executable')})"
+    if request.get("vtdaf") != _PACKAGE:
+        return f"another vtdaf ({request.get('vtdaf')})"
+    theirs, ours = _import_env(request.get("env", {})), _import_env(os.environ)
+    if theirs != ours:
+        names = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
+        return "its environment differs in " + ", ".join(names)
+    return ""
+
+
+def _import_env(env) -> dict:
+    return {k: v for k, v in env.items() if k.startswith(IMPORT_ENV_PREFIXES)}
+
+
+def _wait(pid: int, conn):
+    """Wait for the job; kill it if the job's own process goes first.  Returns its exit status (128 + the
+    signal's number for a job ended by a signal, as a shell reports it) and its resource usage."""
+    import select
+    import signal
+
+    pidfd = os.pidfd_open(pid)
+    try:
+        while True:
+            ready, _, _ = select.select([pidfd, conn], [], [])
+            if pidfd in ready:
+                break
+            if conn in ready and not conn.recv(1):
+                os.kill(pid, signal.SIGTERM)
+                _log(f"pid {pid}: its job's process ended first; terminated")
+                break
+    finally:
+        os.close(pidfd)
+    _, status, usage = os.wait4(pid, 0)
+    code = os.waitstatus_to_exitcode(status)
+    return (128 - code if code < 0 else code), usage
+
+
+def _run_job(request: dict, fds: list[int]) -> None:
+    """In the job's fork: become the job's process (streams, directory, environment, umask, arguments) and
+    run its script as ``__main__``; exit with the status a fresh interpreter would have."""
+    import atexit
+    import runpy
+    import signal
+    import tempfile
+    import threading
+
+    code = 1
+    try:
+        # the signal dispositions of a fresh interpreter
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.signal(signal.SIGCHLD, signal.SIG_DFL)
+        for target, fd in zip((0, 1, 2), fds, strict=True):
+            os.dup2(fd, target)
+        for fd in fds:
+            if fd > 2:
+                os.close(fd)
+        # stdout line-buffered on a terminal, as a fresh interpreter's (the server's goes to its log)
+        sys.stdout.reconfigure(line_buffering=os.isatty(1))
+        os.chdir(request["cwd"])
+        os.umask(int(request["umask"]))
+        os.environ.clear()
+        os.environ.update(request["env"])
+        os.environ[ENV_IN_JOB] = "1"
+        tempfile.tempdir = None  # found again from the job's TMPDIR
+        sys.argv[:] = request["argv"]
+        sys.path[:] = request["path"]
+        code = 0
+        try:
+            runpy.run_path(sys.argv[0], run_name="__main__")
+        except SystemExit as exc:
+            code = _exit_code(exc.code)
+        except BaseException:  # noqa: BLE001 - reported as an uncaught exception would be
+            sys.excepthook(*sys.exc_info())
+            code = 1
+        threading._shutdown()
+        atexit._run_exitfuncs()
+    finally:
+        for stream in (sys.stdout, sys.stderr, sys.__stdout__, sys.__stderr__):
+            try:
+                stream.flush()
+            except Exception:  # noqa: BLE001 - a closed stream
+                pass
+        os._exit(code)
+
+
+def _exit_code(value) -> int:
+    """The status ``sys.exit(value)`` gives a fresh interpreter."""
+    if value is None:
+        return 0
+    if isinstance(value, int):
+        return value & 0xFF
+    print(value, file=sys.stderr)
+    return 1
+
+
+# --- the messages: a 4-byte length, then JSON; the first may carry file descriptors -------------------
+
+
+def _send(conn, message: dict, fds=()) -> None:
+    data = json.dumps(message).encode()
+    data = _HEADER.pack(len(data)) + data
+    if fds:
+        sent = socket.send_fds(conn, [data], list(fds))
+        data = data[sent:]
+    if data:
+        conn.sendall(data)
+
+
+def _receive(conn, with_fds: bool = False):
+    fds = []
+    if with_fds:
+        data, fds, _, _ = socket.recv_fds(conn, 1 << 16, 3)
+    else:
+        data = conn.recv(1 << 16)
+    while len(data) < _HEADER.size or len(data) < _HEADER.size + _HEADER.unpack_from(data)[0]:
+        more = conn.recv(1 << 16)
+        if not more:
+            raise ValueError("the connection ended inside a message")
+        data += more
+    message = json.loads(data[_HEADER.size:_HEADER.size + _HEADER.unpack_from(data)[0]])
+    return (message, list(fds)) if with_fds else message
+
+
+def _script_name(request: dict) -> str:
+    argv = request.get("argv") or ["?"]
+    return os.path.basename(str(argv[0]))
+
+
+def _log(text: str) -> None:
+    """One line to the server's log (its stderr, opened for appending): one write, so that the lines of
+    supervisors writing at once do not interleave."""
+    os.write(2, f"{time.strftime('%Y-%m-%d %H:%M:%S')} {text}\n".encode())
