@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -44,7 +46,11 @@ elif mode == "sleep":
     with open(sys.argv[2], "w") as f:
         f.write(str(os.getpid()))
     import time
-    time.sleep(300)
+    try:
+        time.sleep(300)
+    finally:
+        with open(sys.argv[2] + ".finally", "w") as f:
+            f.write("ran")
 '''
 
 # The server imports numpy, numba, pyarrow, pandas, scipy and matplotlib before it listens: 2.5 s on the
@@ -111,27 +117,75 @@ def test_a_job_unlike_a_fresh_interpreter_of_the_servers_runs_in_its_own_process
         assert f"environment differs in {why}" in server["log"].read_text()
 
 
+def served(server, status=None) -> int:
+    """How many client.py jobs the server's log reports (with that status)."""
+    code = r"\d+" if status is None else str(status)
+    return len(re.findall(rf"client\.py: pid \d+, status {code},", server["log"].read_text()))
+
+
 @pytest.mark.parametrize("args, status, text", [(("exit", "0"), 0, ""), (("exit", "3"), 3, ""),
                                                 (("raise",), 1, "RuntimeError: raised in the job")])
 def test_the_exit_status_and_traceback_are_a_fresh_interpreters(server, tmp_path, args, status, text):
+    before = served(server, status)
     forwarded = run_client(server, tmp_path, *args)
+    assert served(server, status) == before + 1  # it ran in the server's fork
     alone = run_client({"path": str(tmp_path / "no-socket")}, tmp_path, *args)
     assert forwarded[0].returncode == alone[0].returncode == status
     assert text in forwarded[2] and text in alone[2]
     assert forwarded[2].strip().splitlines()[-1:] == alone[2].strip().splitlines()[-1:]
 
 
-def test_a_killed_client_takes_its_job_with_it(server, tmp_path):
+def _start_sleeper(server, tmp_path, name):
     script = tmp_path / "client.py"
     script.write_text(CLIENT)
-    pid_file = tmp_path / "job.pid"
+    pid_file = tmp_path / name
     env = {**os.environ, **job_server.ONE_THREAD_ENV, **job_server.SCRIPT_ENV_DEFAULTS,
            job_server.ENV_SOCKET: server["path"]}
-    proc = subprocess.Popen([sys.executable, str(script), "sleep", str(pid_file)], cwd=tmp_path, env=env)
+    proc = subprocess.Popen([sys.executable, str(script), "sleep", str(pid_file)], cwd=tmp_path, env=env,
+                            stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
         time.sleep(0.05)
-    job = int(pid_file.read_text())
+    return proc, pid_file, int(pid_file.read_text())
+
+
+def test_ctrl_c_reaches_the_job_as_it_would_a_fresh_interpreter(server, tmp_path):
+    """SIGINT to the waiting process is passed on: the job's KeyboardInterrupt runs its finally block, and the
+    status is the shell's 130 for a process ended by SIGINT (a fresh interpreter re-raises SIGINT on itself)."""
+    proc, pid_file, job = _start_sleeper(server, tmp_path, "job.pid")
+    assert job != proc.pid
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGINT and "KeyboardInterrupt" in err
+    assert (tmp_path / "job.pid.finally").read_text() == "ran"
+    alone = subprocess.Popen([sys.executable, str(tmp_path / "client.py"), "sleep", str(tmp_path / "alone.pid")],
+                             cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "alone.pid").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.2)
+    alone.send_signal(signal.SIGINT)
+    _, err = alone.communicate(timeout=60)
+    assert alone.returncode == -signal.SIGINT and "KeyboardInterrupt" in err
+    assert (tmp_path / "alone.pid.finally").read_text() == "ran"
+
+
+def test_two_messages_in_one_read_are_two_messages():
+    """The status can arrive in the same read as the pid: each message is read to its own length."""
+    a, b = socket.socketpair()
+    with a, b:
+        job_server._send(a, {"pid": 12})
+        job_server._send(a, {"status": 0})
+        time.sleep(0.05)
+        assert job_server._receive(b) == {"pid": 12}
+        assert job_server._receive(b) == {"status": 0}
+        a.close()
+        with pytest.raises(ValueError):
+            job_server._receive(b)
+
+
+def test_a_killed_client_takes_its_job_with_it(server, tmp_path):
+    proc, pid_file, job = _start_sleeper(server, tmp_path, "job.pid")
     assert job != proc.pid
     os.kill(job, 0)  # running
     proc.send_signal(signal.SIGKILL)
@@ -150,7 +204,9 @@ def test_a_killed_client_takes_its_job_with_it(server, tmp_path):
 
 def test_switched_off_or_on_a_cluster_no_server_starts(monkeypatch):
     monkeypatch.setenv(job_server.ENV_SWITCH, "off")
+    monkeypatch.setenv(job_server.ENV_SOCKET, "/nonexistent/another-runs-socket")
     assert job_server.start(None) is None
+    assert job_server.ENV_SOCKET not in os.environ  # nor does a job reach another run's server
     monkeypatch.delenv(job_server.ENV_SWITCH)
 
     class ClusterWorkflow:

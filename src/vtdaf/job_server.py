@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import socket
 import struct
 import sys
@@ -74,7 +75,8 @@ PRELOAD = (
 #: Environment variables that the preloaded libraries read when imported (all variables that start with
 #: one of these).  A job whose values differ from the server's runs in its own process.
 IMPORT_ENV_PREFIXES = ("OMP_", "OPENBLAS_", "GOTO_", "MKL_", "VECLIB_", "NUMEXPR_", "NUMBA_", "ARROW_",
-                       "PYTHON", "MPL", "NPY_", "NUMPY_", "SCIPY_", "ROCKET_FFT", "LD_", "LC_", "LANG")
+                       "PYTHON", "MPL", "NPY_", "NUMPY_", "SCIPY_", "ROCKET_FFT", "LD_", "LC_", "LANG", "TZ",
+                       "HOME", "XDG_", "KMP_", "BLIS_", "MALLOC_", "GLIBC_TUNABLES")
 
 #: The thread variables Snakemake sets for a job from its ``threads`` (here: one), and those that
 #: :func:`vtdaf.workflow_support.start_script` sets before anything is imported.
@@ -95,6 +97,12 @@ _PACKAGE = os.path.dirname(os.path.abspath(__file__))
 #: :func:`serve` would make every script's rerun triggers (:mod:`vtdaf.workflow_imports`) the whole package.
 SERVER_COMMAND = (sys.executable, "-c", "import sys; from vtdaf.job_server import serve; serve(sys.argv[1])")
 
+#: The signals the waiting process passes on to its job.
+RELAYED_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+#: How long [s] the kernels' cache must stay unchanged before the server loads it: numba writes an entry's
+#: index before its data, so a cache read between the two could find an older build's data file.
+CACHE_SETTLE_S = 2.0
+
 _OFF = ("off", "0", "no", "false")
 _HEADER = struct.Struct("!I")
 _server = None  # the running server (subprocess.Popen) and its directory, in the Snakemake process
@@ -109,9 +117,10 @@ def start(workflow=None, log_path: str = "logs/job_server.log") -> str | None:
     (:data:`ENV_SWITCH`), a cluster run, or already running.  Does not wait for it: the jobs that start
     before the server listens run in their own processes."""
     global _server
-    if os.environ.get(ENV_SWITCH, "").strip().lower() in _OFF or _server is not None:
+    if _server is not None:
         return None
-    if workflow is not None and not getattr(workflow, "local_exec", False):
+    if _switched_off() or (workflow is not None and not getattr(workflow, "local_exec", False)):
+        os.environ.pop(ENV_SOCKET, None)  # nor another run's server, whose socket this process inherited
         return None
     import subprocess
     import tempfile
@@ -157,6 +166,10 @@ def stop(timeout_s: float = 5.0) -> None:
     shutil.rmtree(directory, ignore_errors=True)
 
 
+def _switched_off() -> bool:
+    return os.environ.get(ENV_SWITCH, "").strip().lower() in _OFF
+
+
 # --- in a job: hand it to the server ----------------------------------------------------------------
 
 
@@ -165,7 +178,7 @@ def forward(threads: int) -> int | None:
     is to run in this process: no server, a job with ``threads`` > 1, the job itself, a server that refuses
     it (module docstring).  Call it before the script imports or writes anything."""
     path = os.environ.get(ENV_SOCKET)
-    if not path or os.environ.get(ENV_IN_JOB) or int(threads) != 1:
+    if not path or os.environ.get(ENV_IN_JOB) or int(threads) != 1 or _switched_off():
         return None
     try:
         conn = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -180,11 +193,22 @@ def forward(threads: int) -> int | None:
         try:
             _send(conn, request, fds=[0, 1, 2])
             reply = _receive(conn)
-        except (OSError, ValueError):
-            return None
+        except (OSError, ValueError, TypeError):
+            return None  # no job started: the supervisor's job dies with it (PR_SET_PDEATHSIG)
         if "pid" not in reply:
             return None  # refused: the server's log says why
         pid = reply["pid"]
+
+        # a signal to this process (Ctrl-C, Snakemake cancelling the job) goes to the job, which ends as a
+        # fresh interpreter would on it; its status comes back as usual
+        def relay(signum, _frame):
+            try:
+                conn.sendall(bytes([signum]))
+            except OSError:
+                pass
+
+        for signum in RELAYED_SIGNALS:
+            signal.signal(signum, relay)
         try:
             reply = _receive(conn)
         except (OSError, ValueError):
@@ -204,7 +228,6 @@ def serve(path: str) -> None:
     connection, until its stdin ends."""
     import importlib
     import select
-    import signal
 
     t0 = time.perf_counter()
     for name in PRELOAD:
@@ -222,14 +245,19 @@ def serve(path: str) -> None:
     _log(f"serving on {path}, pid {os.getpid()}, {len(sys.modules)} modules imported in "
          f"{time.perf_counter() - t0:.2f} s")
     stdin = sys.stdin.fileno()
-    kernels = None  # the state of the kernels' cache when last loaded
+    kernels = {"loaded": None, "seen": None, "since": 0.0}  # the kernels' cache: loaded, last seen, since when
     while True:
         ready, _, _ = select.select([listener, stdin], [], [])
         if stdin in ready and not os.read(stdin, 4096):
             break
         if listener in ready:
             conn, _ = listener.accept()
-            kernels = _load_kernels(kernels)
+            _load_kernels(kernels)
+            others = _other_threads()
+            if others is None or others - FORK_SAFE_THREADS:  # a library started one since: stop serving
+                _log(f"stopped serving: threads {sorted(others or ['unknown'])} (a fork keeps one)")
+                conn.close()
+                break
             sys.stdout.flush()
             sys.stderr.flush()
             if os.fork() == 0:
@@ -251,30 +279,36 @@ def serve(path: str) -> None:
     _log("stopped")
 
 
-def _load_kernels(loaded):
-    """The compiled kernels in numba's cache loaded into the server, when the cache has changed since
-    ``loaded`` (the model stage compiles them into it in a fresh clone); returns the cache's state.  A failure
-    is logged and left to the jobs, which then load the kernels themselves."""
+def _load_kernels(kernels: dict) -> None:
+    """Load the compiled kernels from numba's cache into the server once its state has stayed the same for
+    :data:`CACHE_SETTLE_S` since it changed (the model stage compiles them into it in a fresh clone).
+    ``kernels`` holds the state loaded, the state last seen and since when.  A failure is logged and left
+    to the jobs, which then load the kernels themselves, as a fresh interpreter does."""
     from vtdaf.model.kernels import preload
 
-    state = preload.cache_index_state()
-    if state == loaded:
-        return loaded
+    state, now = preload.cache_index_state(), time.monotonic()
+    if state == kernels["loaded"]:
+        return
+    if state != kernels["seen"]:
+        kernels["seen"], kernels["since"] = state, now
+        return
+    if now - kernels["since"] < CACHE_SETTLE_S:
+        return
+    kernels["loaded"] = state
     t0 = time.perf_counter()
     try:
         n = preload.load_all_cached()
     except Exception as exc:  # noqa: BLE001 - the jobs load them as a fresh interpreter would
         _log(f"kernels not loaded: {type(exc).__name__}: {exc}")
-        return state
+        return
     if n:
         _log(f"{n} compiled kernels loaded from numba's cache in {time.perf_counter() - t0:.2f} s")
-    return state
 
 
 def _supervise(conn) -> int:
-    """One connection: check the job's request, fork the job, wait for it, send its status."""
-    import signal
-
+    """One connection: check the job's request, fork the job, wait for it, send its status.  Whatever goes
+    wrong once the job is forked, the job does not outlive this process (it is killed, and it has
+    PR_SET_PDEATHSIG besides)."""
     signal.signal(signal.SIGCHLD, signal.SIG_DFL)
     request, fds = _receive(conn, with_fds=True)
     reason = _refusal(request)
@@ -291,16 +325,29 @@ def _supervise(conn) -> int:
         _run_job(request, fds)  # does not return
     for fd in fds:
         os.close(fd)
-    _send(conn, {"pid": pid})
-    code, usage = _wait(pid, conn)
+    try:
+        _send(conn, {"pid": pid})
+        code, usage = _wait(pid, conn)
+    except BaseException:
+        _kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        raise
+    # the job's own CPU time; its peak RSS counts the server's pages it shares as well (logged before the
+    # status goes back, so that the log holds every job that has ended)
+    _log(f"{_script_name(request)}: pid {pid}, status {code}, {time.perf_counter() - t0:.2f} s wall, "
+         f"{usage.ru_utime + usage.ru_stime:.2f} s CPU, max RSS {usage.ru_maxrss / 1024:.0f} MB")
     try:
         _send(conn, {"status": code})
     except OSError:
         pass
-    # the job's own CPU time; its peak RSS counts the server's pages it shares as well
-    _log(f"{_script_name(request)}: pid {pid}, status {code}, {time.perf_counter() - t0:.2f} s wall, "
-         f"{usage.ru_utime + usage.ru_stime:.2f} s CPU, max RSS {usage.ru_maxrss / 1024:.0f} MB")
     return 0
+
+
+def _kill(pid: int, signum: int) -> None:
+    try:
+        os.kill(pid, signum)
+    except ProcessLookupError:
+        pass
 
 
 def _other_threads() -> set[str] | None:
@@ -336,24 +383,42 @@ def _import_env(env) -> dict:
 
 
 def _wait(pid: int, conn):
-    """Wait for the job; kill it if the job's own process goes first.  Returns its exit status (128 + the
-    signal's number for a job ended by a signal, as a shell reports it) and its resource usage."""
+    """Wait for the job, passing on the signals its own process relays (one byte each, the signal's
+    number); if that process goes first, kill the job.  Returns the job's exit status (128 + the signal's
+    number for a job ended by a signal, as a shell reports it) and its resource usage."""
     import select
-    import signal
 
-    pidfd = os.pidfd_open(pid)
+    try:
+        pidfd = os.pidfd_open(pid)
+    except (AttributeError, OSError):  # Linux before 5.3, or a sandbox without it: poll
+        pidfd = None
     try:
         while True:
-            ready, _, _ = select.select([pidfd, conn], [], [])
-            if pidfd in ready:
+            ready, _, _ = select.select([conn] if pidfd is None else [pidfd, conn], [], [],
+                                        0.05 if pidfd is None else None)
+            if pidfd is None:
+                done, status, usage = os.wait4(pid, os.WNOHANG)
+                if done:
+                    break
+            elif pidfd in ready:
+                _, status, usage = os.wait4(pid, 0)
                 break
-            if conn in ready and not conn.recv(1):
-                os.kill(pid, signal.SIGTERM)
-                _log(f"pid {pid}: its job's process ended first; terminated")
-                break
+            if conn in ready:
+                try:
+                    data = conn.recv(64)
+                except OSError:
+                    data = b""
+                if not data:
+                    _kill(pid, signal.SIGKILL)
+                    _log(f"pid {pid}: its job's process ended first; killed")
+                    _, status, usage = os.wait4(pid, 0)
+                    break
+                for signum in data:
+                    if signum in RELAYED_SIGNALS:
+                        _kill(pid, signum)
     finally:
-        os.close(pidfd)
-    _, status, usage = os.wait4(pid, 0)
+        if pidfd is not None:
+            os.close(pidfd)
     code = os.waitstatus_to_exitcode(status)
     return (128 - code if code < 0 else code), usage
 
@@ -363,15 +428,17 @@ def _run_job(request: dict, fds: list[int]) -> None:
     run its script as ``__main__``; exit with the status a fresh interpreter would have."""
     import atexit
     import runpy
-    import signal
     import tempfile
     import threading
+    import traceback
 
     code = 1
     try:
+        _die_with_parent()
         # the signal dispositions of a fresh interpreter
         signal.signal(signal.SIGINT, signal.default_int_handler)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
         signal.signal(signal.SIGCHLD, signal.SIG_DFL)
         for target, fd in zip((0, 1, 2), fds, strict=True):
             os.dup2(fd, target)
@@ -386,25 +453,54 @@ def _run_job(request: dict, fds: list[int]) -> None:
         os.environ.update(request["env"])
         os.environ[ENV_IN_JOB] = "1"
         tempfile.tempdir = None  # found again from the job's TMPDIR
+        if "numpy" in sys.modules:  # numpy's global generator seeded afresh, as on a fresh import
+            sys.modules["numpy"].random.seed()
         sys.argv[:] = request["argv"]
         sys.path[:] = request["path"]
-        code = 0
-        try:
-            runpy.run_path(sys.argv[0], run_name="__main__")
-        except SystemExit as exc:
-            code = _exit_code(exc.code)
-        except BaseException:  # noqa: BLE001 - reported as an uncaught exception would be
-            sys.excepthook(*sys.exc_info())
-            code = 1
+    except BaseException:  # noqa: BLE001 - to the job's stderr, where Snakemake shows it
+        traceback.print_exc()
+        _flush_and_exit(1)
+    code = 0
+    try:
+        runpy.run_path(sys.argv[0], run_name="__main__")
+    except SystemExit as exc:
+        code = _exit_code(exc.code)
+    except KeyboardInterrupt:
+        sys.excepthook(*sys.exc_info())
+        code = 128 + signal.SIGINT  # a fresh interpreter ends on SIGINT itself: the shell's 130
+    except BaseException:  # noqa: BLE001 - reported as an uncaught exception would be
+        sys.excepthook(*sys.exc_info())
+        code = 1
+    try:
         threading._shutdown()
         atexit._run_exitfuncs()
     finally:
-        for stream in (sys.stdout, sys.stderr, sys.__stdout__, sys.__stderr__):
-            try:
-                stream.flush()
-            except Exception:  # noqa: BLE001 - a closed stream
-                pass
-        os._exit(code)
+        _flush_and_exit(code)
+
+
+def _die_with_parent() -> None:
+    """The job gets SIGKILL when its supervisor ends (Linux prctl PR_SET_PDEATHSIG), so that a job never
+    outlives the process that answers for it; where the call is unknown, the supervisor's own kill stands."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        return
+    if os.getppid() == 1:  # the supervisor ended before the call
+        os._exit(1)
+
+
+def _flush_and_exit(code: int) -> None:
+    """Flush the standard streams and end the process with ``code``, or with 120 when a flush fails, as a
+    fresh interpreter does."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # noqa: BLE001 - a stream closed or broken
+            if code == 0:
+                code = 120
+    os._exit(code)
 
 
 def _exit_code(value) -> int:
@@ -431,18 +527,26 @@ def _send(conn, message: dict, fds=()) -> None:
 
 
 def _receive(conn, with_fds: bool = False):
+    """One message: exactly its 4-byte length and that many bytes of JSON, nothing of the next one (with
+    ``with_fds``, the descriptors that came with its first bytes)."""
     fds = []
     if with_fds:
-        data, fds, _, _ = socket.recv_fds(conn, 1 << 16, 3)
+        head, fds, _, _ = socket.recv_fds(conn, _HEADER.size, 3)
+        head += _receive_exactly(conn, _HEADER.size - len(head))
     else:
-        data = conn.recv(1 << 16)
-    while len(data) < _HEADER.size or len(data) < _HEADER.size + _HEADER.unpack_from(data)[0]:
-        more = conn.recv(1 << 16)
+        head = _receive_exactly(conn, _HEADER.size)
+    message = json.loads(_receive_exactly(conn, _HEADER.unpack(head)[0]))
+    return (message, list(fds)) if with_fds else message
+
+
+def _receive_exactly(conn, n: int) -> bytes:
+    data = b""
+    while len(data) < n:
+        more = conn.recv(n - len(data))
         if not more:
             raise ValueError("the connection ended inside a message")
         data += more
-    message = json.loads(data[_HEADER.size:_HEADER.size + _HEADER.unpack_from(data)[0]])
-    return (message, list(fds)) if with_fds else message
+    return data
 
 
 def _script_name(request: dict) -> str:

@@ -144,3 +144,18 @@ def cached_njit(**options):
         return disp
 
     return decorate
+
+
+def load_from_cache(disp: Dispatcher, sig: tuple) -> bool:
+    """Load the compiled version of ``disp`` for the argument types ``sig`` from its on-disk cache, as the
+    dispatcher does on a hit (:mod:`vtdaf.model.kernels.preload`); True when it was there.  Never compiles:
+    where the cache does not hold it, nothing changes."""
+    rtsys.initialize(disp.targetctx)
+    native_fft.load_library()
+    cres = disp._cache._load_overload(sig, disp.targetctx)
+    if cres is None:
+        return False
+    disp._cache_hits[sig] += 1
+    disp.targetctx.insert_user_function(cres.entry_point, cres.fndesc, [cres.library])
+    disp.add_overload(cres)
+    return True

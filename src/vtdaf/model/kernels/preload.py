@@ -33,9 +33,9 @@ def load_all_cached() -> int:
     :data:`~vtdaf.model.kernels.cache.DISPATCHERS` under the package's current key; returns how many.
 
     A version is loaded only when its index key is the one this process would look up itself (the same
-    signature, machine and bytecode).  The dispatcher's lookup is then a hit, which loads the stored machine
-    code through :class:`~vtdaf.model.kernels.cache.KernelCache` as a first call would; nothing is
-    compiled."""
+    signature, machine and bytecode), and then as the dispatcher loads a hit
+    (:func:`~vtdaf.model.kernels.cache.load_from_cache`); nothing is compiled, and a version whose data file
+    is missing is left to the first call."""
     n = 0
     for disp in cache.DISPATCHERS:
         store = disp._cache
@@ -44,6 +44,5 @@ def load_all_cached() -> int:
             sig = key[0]
             if store._index_key(sig, codegen) != key or tuple(sig) in disp.overloads:
                 continue
-            disp.compile(sig)
-            n += 1
+            n += cache.load_from_cache(disp, sig)
     return n
