@@ -11,9 +11,10 @@ How.
 1. The Snakefile's ``onstart`` calls :func:`start`. It starts the server (:data:`SERVER_COMMAND`) in a
    session of its own, with the thread counts of a one-thread job. The server imports :data:`PRELOAD` and
    listens on a Unix socket in a private directory. The socket's path goes into the environment that the
-   jobs inherit (:data:`ENV_SOCKET`).  Whenever numba's cache of the kernels has changed (the model stage
-   compiles them into it in a fresh clone), the server loads them from it before its next fork
-   (:mod:`vtdaf.model.kernels.preload`), so that a job finds them loaded.
+   jobs inherit (:data:`ENV_SOCKET`).  Whenever numba's cache of the kernels has changed and then stayed
+   the same for :data:`CACHE_SETTLE_S` (the model stage compiles them into it in a fresh clone), the
+   server loads them from it before its next fork (:mod:`vtdaf.model.kernels.preload`), so that a job
+   finds them loaded.
 2. Snakemake still runs every job as before, ``python <script>`` with its preamble. The script's first
    call, :func:`vtdaf.workflow_support.start_script`, calls :func:`forward`. It sends the server the
    job's arguments, working directory, environment, umask and ``sys.path``, and its three standard
@@ -21,8 +22,10 @@ How.
 3. The server forks a supervisor; the supervisor forks the job. The job takes the streams, the directory,
    the environment and the umask. It runs the same script file from its first line (:mod:`runpy`), as a
    fresh interpreter would, and exits as one would.
-4. The script's own process waits and exits with the job's status. If that process ends first (Snakemake
-   cancelled the job), the supervisor kills the job.
+4. The script's own process waits and exits with the job's status.  It passes on to the job the signals
+   it gets (:data:`RELAYED_SIGNALS`: Ctrl-C, Snakemake cancelling the job), so the job ends as a fresh
+   interpreter would on them.  If that process ends first (SIGKILL), the supervisor kills the job; and a
+   job dies with its supervisor.
 
 What stays a fresh interpreter's.  A job is forwarded only when a fresh interpreter would have imported the
 same things: the same Python, the same vtdaf, and the same values of every environment variable that the
