@@ -32,7 +32,9 @@ if status is not None:
     os._exit(status)
 mode = sys.argv[1]
 if mode == "info":
+    import signal
     print(json.dumps({"pid": os.getpid(), "in_job": os.environ.get(job_server.ENV_IN_JOB),
+                      "sigint_ignored": signal.getsignal(signal.SIGINT) == signal.SIG_IGN,
                       "cwd": os.getcwd(), "var": os.environ.get("JOB_SERVER_TEST_VAR"),
                       "pandas": "pandas" in sys.modules, "argv": sys.argv[1:]}))
     print("a line on stderr", file=sys.stderr)
@@ -77,7 +79,15 @@ def server(tmp_path_factory):
     proc.wait(timeout=60)
 
 
-def run_client(server, tmp_path, *args, env=None, umask=None, timeout=120):
+def _fresh_signals(ignore_sigint=False):
+    """For preexec_fn: SIGINT as a foreground process has it (a background one, or an xdist worker's child,
+    may start with it ignored), or ignored."""
+    def preexec():
+        signal.signal(signal.SIGINT, signal.SIG_IGN if ignore_sigint else signal.SIG_DFL)
+    return preexec
+
+
+def run_client(server, tmp_path, *args, env=None, umask=None, timeout=120, ignore_sigint=False):
     script = tmp_path / "client.py"
     script.write_text(CLIENT)
     full_env = {**os.environ, **job_server.ONE_THREAD_ENV, **job_server.SCRIPT_ENV_DEFAULTS,
@@ -85,7 +95,8 @@ def run_client(server, tmp_path, *args, env=None, umask=None, timeout=120):
     full_env.pop(job_server.ENV_IN_JOB, None)
     proc = subprocess.Popen([sys.executable, str(script), *args], cwd=tmp_path, env=full_env, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            preexec_fn=(lambda: os.umask(umask)) if umask is not None else None)
+                            preexec_fn=lambda: (_fresh_signals(ignore_sigint)(),
+                                                os.umask(umask) if umask is not None else None))
     out, err = proc.communicate(timeout=timeout)
     return proc, out, err
 
@@ -99,6 +110,16 @@ def test_a_forwarded_job_runs_warm_with_the_clients_streams_directory_environmen
     assert info["cwd"] == str(tmp_path) and info["var"] == "seen" and info["argv"] == ["info", "x y"]
     assert err.strip() == "a line on stderr"
     assert (tmp_path / "written.txt").stat().st_mode & 0o777 == 0o640  # 0o666 under the umask 0o027
+    assert not info["sigint_ignored"]
+
+
+def test_a_signal_ignored_by_the_clients_process_is_ignored_by_the_job(server, tmp_path):
+    """A process started with SIGINT ignored (a background job of a shell) starts a fresh interpreter that
+    ignores it: so does the forwarded job."""
+    forwarded = json.loads(run_client(server, tmp_path, "info", ignore_sigint=True)[1])
+    alone = json.loads(run_client({"path": str(tmp_path / "no-socket")}, tmp_path, "info", ignore_sigint=True)[1])
+    assert forwarded["in_job"] == "1" and alone["in_job"] is None
+    assert forwarded["sigint_ignored"] and alone["sigint_ignored"]
 
 
 def test_without_a_server_the_job_runs_in_its_own_process(server, tmp_path):
@@ -142,7 +163,7 @@ def _start_sleeper(server, tmp_path, name):
     env = {**os.environ, **job_server.ONE_THREAD_ENV, **job_server.SCRIPT_ENV_DEFAULTS,
            job_server.ENV_SOCKET: server["path"]}
     proc = subprocess.Popen([sys.executable, str(script), "sleep", str(pid_file)], cwd=tmp_path, env=env,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=_fresh_signals())
     deadline = time.monotonic() + 60
     while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -159,11 +180,12 @@ def test_ctrl_c_reaches_the_job_as_it_would_a_fresh_interpreter(server, tmp_path
     assert proc.returncode == 128 + signal.SIGINT and "KeyboardInterrupt" in err
     assert (tmp_path / "job.pid.finally").read_text() == "ran"
     alone = subprocess.Popen([sys.executable, str(tmp_path / "client.py"), "sleep", str(tmp_path / "alone.pid")],
-                             cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+                             cwd=tmp_path, stderr=subprocess.PIPE, text=True, preexec_fn=_fresh_signals())
     deadline = time.monotonic() + 60
-    while not (tmp_path / "alone.pid").exists() and time.monotonic() < deadline:
+    while not ((tmp_path / "alone.pid").exists() and (tmp_path / "alone.pid").read_text()) \
+            and time.monotonic() < deadline:
         time.sleep(0.05)
-    time.sleep(0.2)
+    time.sleep(0.2)  # into its sleep
     alone.send_signal(signal.SIGINT)
     _, err = alone.communicate(timeout=60)
     assert alone.returncode == -signal.SIGINT and "KeyboardInterrupt" in err

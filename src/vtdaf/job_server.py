@@ -190,8 +190,10 @@ def forward(threads: int) -> int | None:
         return None
     umask = os.umask(0o022)
     os.umask(umask)
+    # signals this process was started with ignored (a background job's SIGINT): ignored in the job too
+    ignored = [int(s) for s in RELAYED_SIGNALS if signal.getsignal(s) == signal.SIG_IGN]
     request = {"argv": sys.argv, "cwd": os.getcwd(), "env": dict(os.environ), "umask": umask,
-               "path": sys.path, "executable": sys.executable, "vtdaf": _PACKAGE}
+               "path": sys.path, "executable": sys.executable, "vtdaf": _PACKAGE, "ignored": ignored}
     with conn:
         try:
             _send(conn, request, fds=[0, 1, 2])
@@ -211,7 +213,8 @@ def forward(threads: int) -> int | None:
                 pass
 
         for signum in RELAYED_SIGNALS:
-            signal.signal(signum, relay)
+            if signum not in ignored:
+                signal.signal(signum, relay)
         try:
             reply = _receive(conn)
         except (OSError, ValueError):
@@ -438,10 +441,12 @@ def _run_job(request: dict, fds: list[int]) -> None:
     code = 1
     try:
         _die_with_parent()
-        # the signal dispositions of a fresh interpreter
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        signal.signal(signal.SIGHUP, signal.SIG_DFL)
+        # the signal dispositions a fresh interpreter started by the job's process would have: what that
+        # process was started with ignored stays ignored, SIGINT raises KeyboardInterrupt, the rest default
+        ignored = set(request.get("ignored", []))
+        for signum in RELAYED_SIGNALS:
+            default = signal.default_int_handler if signum == signal.SIGINT else signal.SIG_DFL
+            signal.signal(signum, signal.SIG_IGN if int(signum) in ignored else default)
         signal.signal(signal.SIGCHLD, signal.SIG_DFL)
         for target, fd in zip((0, 1, 2), fds, strict=True):
             os.dup2(fd, target)
