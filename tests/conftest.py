@@ -107,7 +107,10 @@ def shared_small_grid(tmp_path_factory, worker_id="master"):
             shutil.rmtree(d, ignore_errors=True)  # a failed run of another worker: run again
             d.mkdir()
             t0 = time.monotonic()
-            r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-j2", timeout=SMALL_GRID_HANG_S)
+            # every job in a fresh interpreter, as on a cluster: the Slurm test's time limit scales with this
+            # run, and tests/test_workflow.py's -j1 run goes through the job server against it
+            r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-j2", timeout=SMALL_GRID_HANG_S,
+                          env={"VTDAF_JOB_SERVER": "off"})
             wall = time.monotonic() - t0
             assert r.returncode == 0, r.stderr[-5000:]
             done.write_text(json.dumps({"wall_s": wall, "worker": worker_id}))

@@ -147,13 +147,12 @@ def small_runs(small_grid, tmp_path_factory):
     """The small grid run with -j2 (the session's one run, conftest.small_grid), then from scratch with -j1 in
     another directory, for the per-scenario stages of four scenarios (their irregularity, runs, reference,
     DAF and fits: every kind of per-scenario file, at a quarter of the cost of the whole grid a second time).
-    The -j2 run's jobs run in forks of the warm job server (vtdaf.job_server), the -j1 run's each in a fresh
-    interpreter (VTDAF_JOB_SERVER=off)."""
+    The -j2 run's jobs run each in a fresh interpreter (VTDAF_JOB_SERVER=off), the -j1 run's in forks of the
+    warm job server (vtdaf.job_server)."""
     subset = [f"results/{stage}/v{v}_lam{lam}_s0.parquet" for stage in ("runs", "daf", "fits")
               for v in (200, 400) for lam in (0.632, 0.99)]
     d = tmp_path_factory.mktemp("wf_j1")
-    r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-j1", *subset,
-                  env={"VTDAF_JOB_SERVER": "off"})
+    r = snakemake("--directory", str(d), "--configfile", str(SMALL), "-j1", *subset)
     assert r.returncode == 0, r.stderr[-5000:]
     return {"2": small_grid.dir, "1": d, "wall_s": small_grid.wall_s}
 
@@ -254,10 +253,11 @@ def test_every_parquet_has_metadata_and_units(small_runs):
 
 
 def test_j1_and_j2_write_identical_parquet(small_runs):
-    """-j2 with the warm job server and -j1 with every job in a fresh interpreter: the same bytes."""
-    served = (small_runs["2"] / "logs" / "job_server.log").read_text()
-    assert len(re.findall(r"\.dynamics\.py: pid \d+, status 0,", served)) >= 12  # the 12 runs of the two samples
-    assert "refused" not in served and not (small_runs["1"] / "logs" / "job_server.log").exists()
+    """-j2 with every job in a fresh interpreter and -j1 with the warm job server: the same bytes."""
+    served = (small_runs["1"] / "logs" / "job_server.log").read_text()
+    # the four scenarios' runs at least (the model and the reference start before the server listens)
+    assert len(re.findall(r"\.dynamics\.py: pid \d+, status 0,", served)) >= 4
+    assert "refused" not in served and not (small_runs["2"] / "logs" / "job_server.log").exists()
     a, b = (small_runs[j] / "results" for j in ("2", "1"))
     files = sorted(p.relative_to(b) for p in b.rglob("*.parquet"))
     # 4 scenarios x (irregularity, runs, histories, daf, fits) + their 2 irregularity PSDs + the reference
