@@ -87,13 +87,19 @@ def _fresh_signals(ignore_sigint=False):
     return preexec
 
 
+def client_env(server, env=None) -> dict:
+    """A one-thread job's environment (as Snakemake gives it) with the server's socket and ``env``."""
+    out = {**os.environ, **job_server.ONE_THREAD_ENV, **job_server.SCRIPT_ENV_DEFAULTS,
+           job_server.ENV_SOCKET: server["path"], **(env or {})}
+    out.pop(job_server.ENV_IN_JOB, None)
+    return out
+
+
 def run_client(server, tmp_path, *args, env=None, umask=None, timeout=120, ignore_sigint=False):
     script = tmp_path / "client.py"
     script.write_text(CLIENT)
-    full_env = {**os.environ, **job_server.ONE_THREAD_ENV, **job_server.SCRIPT_ENV_DEFAULTS,
-                job_server.ENV_SOCKET: server["path"], **(env or {})}
-    full_env.pop(job_server.ENV_IN_JOB, None)
-    proc = subprocess.Popen([sys.executable, str(script), *args], cwd=tmp_path, env=full_env, text=True,
+    proc = subprocess.Popen([sys.executable, str(script), *args], cwd=tmp_path, env=client_env(server, env),
+                            text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             preexec_fn=lambda: (_fresh_signals(ignore_sigint)(),
                                                 os.umask(umask) if umask is not None else None))
@@ -160,10 +166,9 @@ def _start_sleeper(server, tmp_path, name):
     script = tmp_path / "client.py"
     script.write_text(CLIENT)
     pid_file = tmp_path / name
-    env = {**os.environ, **job_server.ONE_THREAD_ENV, **job_server.SCRIPT_ENV_DEFAULTS,
-           job_server.ENV_SOCKET: server["path"]}
-    proc = subprocess.Popen([sys.executable, str(script), "sleep", str(pid_file)], cwd=tmp_path, env=env,
-                            stderr=subprocess.PIPE, text=True, preexec_fn=_fresh_signals())
+    proc = subprocess.Popen([sys.executable, str(script), "sleep", str(pid_file)], cwd=tmp_path,
+                            env=client_env(server), stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_fresh_signals())
     deadline = time.monotonic() + 60
     while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -179,12 +184,8 @@ def test_ctrl_c_reaches_the_job_as_it_would_a_fresh_interpreter(server, tmp_path
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGINT and "KeyboardInterrupt" in err
     assert (tmp_path / "job.pid.finally").read_text() == "ran"
-    alone = subprocess.Popen([sys.executable, str(tmp_path / "client.py"), "sleep", str(tmp_path / "alone.pid")],
-                             cwd=tmp_path, stderr=subprocess.PIPE, text=True, preexec_fn=_fresh_signals())
-    deadline = time.monotonic() + 60
-    while not ((tmp_path / "alone.pid").exists() and (tmp_path / "alone.pid").read_text()) \
-            and time.monotonic() < deadline:
-        time.sleep(0.05)
+    alone, _, pid = _start_sleeper({"path": str(tmp_path / "no-socket")}, tmp_path, "alone.pid")
+    assert pid == alone.pid
     time.sleep(0.2)  # into its sleep
     alone.send_signal(signal.SIGINT)
     _, err = alone.communicate(timeout=60)

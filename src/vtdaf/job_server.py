@@ -238,10 +238,9 @@ def serve(path: str) -> None:
     t0 = time.perf_counter()
     for name in PRELOAD:
         importlib.import_module(name)
-    others = _other_threads()
-    if others is None or others - FORK_SAFE_THREADS:
-        # a fork keeps the calling thread only: a library's threads would be missing in every job
-        _log(f"not serving: threads {sorted(others or ['unknown'])} after the imports (a fork keeps one)")
+    unsafe = _fork_unsafe_threads()
+    if unsafe:
+        _log(f"not serving: threads {unsafe} after the imports (a fork keeps one)")
         return
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     listener.bind(path + ".new")
@@ -259,9 +258,9 @@ def serve(path: str) -> None:
         if listener in ready:
             conn, _ = listener.accept()
             _load_kernels(kernels)
-            others = _other_threads()
-            if others is None or others - FORK_SAFE_THREADS:  # a library started one since: stop serving
-                _log(f"stopped serving: threads {sorted(others or ['unknown'])} (a fork keeps one)")
+            unsafe = _fork_unsafe_threads()
+            if unsafe:  # a library started one since
+                _log(f"stopped serving: threads {unsafe} (a fork keeps one)")
                 conn.close()
                 break
             sys.stdout.flush()
@@ -356,8 +355,10 @@ def _kill(pid: int, signum: int) -> None:
         pass
 
 
-def _other_threads() -> set[str] | None:
-    """The names of this process's threads other than the calling one (None where /proc does not say)."""
+def _fork_unsafe_threads() -> list[str]:
+    """The names of this process's threads, other than the calling one, that a fork would lose
+    (:data:`FORK_SAFE_THREADS` aside), sorted; ``["unknown"]`` where /proc does not say.  A fork keeps the
+    calling thread only: a library's threads would be missing in every job."""
     import threading
 
     me, names = threading.get_native_id(), set()
@@ -367,8 +368,8 @@ def _other_threads() -> set[str] | None:
                 with open(f"/proc/self/task/{tid}/comm") as f:
                     names.add(f.read().strip())
     except OSError:
-        return None
-    return names
+        return ["unknown"]
+    return sorted(names - FORK_SAFE_THREADS)
 
 
 def _refusal(request: dict) -> str:
@@ -438,7 +439,6 @@ def _run_job(request: dict, fds: list[int]) -> None:
     import threading
     import traceback
 
-    code = 1
     try:
         _die_with_parent()
         # the signal dispositions a fresh interpreter started by the job's process would have: what that

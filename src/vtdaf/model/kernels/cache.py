@@ -109,11 +109,16 @@ class KernelCache(caching.FunctionCache):
     would have before typing the arguments, so that the compilation that follows sees everything a compilation
     of numba's own sees."""
 
-    def load_overload(self, sig, target_context):
+    def load_hit(self, sig, target_context):
+        """The compiled version for ``sig`` from the cache, or None: the runtime and the FFT library only,
+        nothing imported or compiled on a miss."""
         rtsys.initialize(target_context)  # the runtime (NRT) the compiled code allocates with
         native_fft.load_library()  # the C symbols the cached code calls, before it is linked
         with self._guard_against_spurious_io_errors():
-            cres = self._load_overload(sig, target_context)
+            return self._load_overload(sig, target_context)
+
+    def load_overload(self, sig, target_context):
+        cres = self.load_hit(sig, target_context)
         if cres is None:
             native_fft.register_overloads()
             entrypoints.init_all()
@@ -150,9 +155,7 @@ def load_from_cache(disp: Dispatcher, sig: tuple) -> bool:
     """Load the compiled version of ``disp`` for the argument types ``sig`` from its on-disk cache, as the
     dispatcher does on a hit (:mod:`vtdaf.model.kernels.preload`); True when it was there.  Never compiles:
     where the cache does not hold it, nothing changes."""
-    rtsys.initialize(disp.targetctx)
-    native_fft.load_library()
-    cres = disp._cache._load_overload(sig, disp.targetctx)
+    cres = disp._cache.load_hit(sig, disp.targetctx)
     if cres is None:
         return False
     disp._cache_hits[sig] += 1
