@@ -324,10 +324,11 @@ def _supervise(conn) -> int:
         _log(f"refused {_script_name(request)}: {reason}")
         return 0
     t0 = time.perf_counter()
+    supervisor = os.getpid()
     pid = os.fork()
     if pid == 0:
         conn.close()
-        _run_job(request, fds)  # does not return
+        _run_job(request, fds, supervisor)  # does not return
     for fd in fds:
         os.close(fd)
     try:
@@ -430,7 +431,7 @@ def _wait(pid: int, conn):
     return (128 - code if code < 0 else code), usage
 
 
-def _run_job(request: dict, fds: list[int]) -> None:
+def _run_job(request: dict, fds: list[int], supervisor: int) -> None:
     """In the job's fork: become the job's process (streams, directory, environment, umask, arguments) and
     run its script as ``__main__``; exit with the status a fresh interpreter would have."""
     import atexit
@@ -440,7 +441,7 @@ def _run_job(request: dict, fds: list[int]) -> None:
     import traceback
 
     try:
-        _die_with_parent()
+        _die_with_parent(supervisor)
         # the signal dispositions a fresh interpreter started by the job's process would have: what that
         # process was started with ignored stays ignored, SIGINT raises KeyboardInterrupt, the rest default
         ignored = set(request.get("ignored", []))
@@ -486,16 +487,19 @@ def _run_job(request: dict, fds: list[int]) -> None:
         _flush_and_exit(code)
 
 
-def _die_with_parent() -> None:
-    """The job gets SIGKILL when its supervisor ends (Linux prctl PR_SET_PDEATHSIG), so that a job never
-    outlives the process that answers for it; where the call is unknown, the supervisor's own kill stands."""
+def _die_with_parent(supervisor: int) -> None:
+    """The job gets SIGKILL when its ``supervisor`` (pid) ends (Linux prctl PR_SET_PDEATHSIG), so that a job
+    never outlives the process that answers for it; where the call is unknown, the supervisor's own kill
+    stands."""
     try:
         import ctypes
 
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
     except (OSError, AttributeError):
         return
-    if os.getppid() == 1:  # the supervisor ended before the call
+    # the supervisor ended before the call: the job was handed to pid 1 or to a subreaper (a container's
+    # init, systemd --user), so its parent is no longer the supervisor
+    if os.getppid() != supervisor:
         os._exit(1)
 
 
